@@ -1,0 +1,275 @@
+"""The trot controller of the paper (Sec II-III): it combines the pieces in one control step.
+
+Per control step, from the IMU angles and the four foot forces:
+
+1. slope recognition (Fig 7, ``slope.py``) updates the ground-angle target;
+2. a new target starts the centre-point movement p(t) (Eq (6), (9)) toward the posture that keeps
+   the trunk level: the legs on the uphill side bend by ``bending * tan(target) / tan(15 deg)``
+   and the downhill legs move downhill by p / gamma; back to 0 on reaching flat (Sec III.D);
+3. each foot follows the ellipse of Eq (1)-(2) with the heights of Eq (7)-(8), rotated by Eq (3);
+4. the admittance of Eq (5) (variable stiffness, Eq (10)) turns the foot force into an offset
+   along the body z axis, added to the desired foot position;
+5. analytic inverse kinematics gives the 12 joint targets for the position actuators.
+
+Trot: FL and HR share alpha = 0, FR and HL alpha = pi. Angles: roll about x (left side up
+positive), pitch nose-up positive, yaw about z (nose left positive), all rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from hunter_env.control import trajectory as tr
+from hunter_env.control.impedance import AdmittanceFilter, VariableImpedance, critical_damping
+from hunter_env.control.kinematics import LEG_END, LEG_SIDE, LegGeometry, leg_ik
+from hunter_env.control.slope import SlopeRecognizer
+
+GRAVITY = 9.81
+NOMINAL_SLOPE_RAD = math.radians(15.0)
+#: trot: FL and HR in phase, FR and HL half a period later
+TROT_PHASE = np.array([0.0, math.pi, math.pi, 0.0])
+
+STAGES = ("flat", "flat_to_slope", "slope", "slope_to_flat")
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """Trajectory and impedance parameters. Defaults: the paper's Sec III.E simulation."""
+
+    stride_m: float = 0.082
+    foot_height_m: float = 0.080
+    period_s: float = 1.0
+    #: vertical hip-to-sole distance at the ellipse centre ("initial position", Table I)
+    initial_position_m: float = 0.445
+    #: fore/hind leg-height difference on the 15 deg slope ("bending effector", Table I)
+    bending_m: float = 0.134
+    mass_kg: float = 18.0
+    stiffness_n_per_m: float = 3000.0
+    #: None: critical, B = 2 sqrt(M K)
+    damping_n_s_per_m: float | None = None
+    #: Eq (7)-(8) gain
+    beta: float = 10.0
+    #: Eq (9) gain
+    gamma: float = 4.0
+    #: duration of one centre-point movement p(t) (s)
+    transition_s: float = 1.0
+    #: time over which stride and height ramp up from a standing start (s)
+    start_ramp_s: float = 1.0
+    #: fraction of a half period over which the expected stance load is blended in and out
+    load_blend: float = 0.1
+    #: the robot's total mass, for the expected stance load m g / 2 (kg)
+    robot_mass_kg: float = 24.0
+    #: "ground": rotate the ellipse by the estimated ground angle relative to the body (default);
+    #: "pitch": rotate it by the measured pitch once a slope is recognised (Fig 7 literally)
+    rotation: str = "ground"
+
+    def __post_init__(self) -> None:
+        positive = ("stride_m", "period_s", "initial_position_m", "mass_kg", "stiffness_n_per_m",
+                    "beta", "gamma", "robot_mass_kg")
+        nonneg = ("foot_height_m", "bending_m", "transition_s", "start_ramp_s", "load_blend")
+        for name in positive + nonneg:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"gait parameter {name} must be a finite number, got {value!r}")
+            if name in positive and value <= 0:
+                raise ValueError(f"gait parameter {name} must be > 0, got {value!r}")
+            if value < 0:
+                raise ValueError(f"gait parameter {name} must be >= 0, got {value!r}")
+        if self.damping_n_s_per_m is not None and not self.damping_n_s_per_m > 0:
+            raise ValueError(f"damping_n_s_per_m must be > 0 or None, got {self.damping_n_s_per_m!r}")
+        if self.rotation not in ("ground", "pitch"):
+            raise ValueError(f"rotation must be 'ground' or 'pitch', got {self.rotation!r}")
+
+    @property
+    def damping(self) -> float:
+        if self.damping_n_s_per_m is not None:
+            return self.damping_n_s_per_m
+        return float(critical_damping(self.mass_kg, self.stiffness_n_per_m))
+
+    @property
+    def no_slip_speed_m_s(self) -> float:
+        """One stride per half period: the speed of a foot on the stance half of the ellipse."""
+        return 2.0 * self.stride_m / self.period_s
+
+
+@dataclass(frozen=True)
+class ControlSwitches:
+    """Each part of the controller can be switched off for the paper's ablations."""
+
+    impedance: bool = True
+    position_control: bool = True
+    variable_impedance: bool = True
+    slope_recognition: bool = True
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+
+@dataclass
+class ControllerState:
+    """What the controller reports about itself each step (for observations and plots)."""
+
+    stage: int = 0
+    target_slope_rad: float = 0.0
+    slope_estimate_rad: float = 0.0
+    posture_angle_rad: float = 0.0
+    rotation_rad: float = 0.0
+    p_m: float = 0.0
+    impedance_level: int = 0
+    stiffness: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    foot_target: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))
+    delta: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    swing: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
+
+
+class TrotController:
+    """Stateful trot controller; call :meth:`reset`, then :meth:`step` at the control rate."""
+
+    def __init__(self, params: GaitParams | None = None, switches: ControlSwitches | None = None,
+                 geometry: LegGeometry | None = None,
+                 variable_impedance: VariableImpedance | None = None,
+                 recognizer: SlopeRecognizer | None = None) -> None:
+        self.params = params or GaitParams()
+        self.switches = switches or ControlSwitches()
+        self.geometry = geometry or LegGeometry()
+        self.variable = variable_impedance or VariableImpedance()
+        self.recognizer = recognizer or SlopeRecognizer()
+        self.admittance = AdmittanceFilter(4)
+        self.expected = AdmittanceFilter(4)
+        self.state = ControllerState()
+        self.reset()
+
+    def set_params(self, params: GaitParams) -> None:
+        """Change the gait parameters between steps (the env's action); state is kept."""
+        self.params = params
+
+    def with_params(self, **changes) -> GaitParams:
+        return replace(self.params, **changes)
+
+    def reset(self) -> None:
+        self.admittance.reset()
+        self.expected.reset()
+        self.recognizer.reset()
+        self.time_s = 0.0
+        self._p_from = 0.0
+        self._p_to = 0.0
+        self._p_start = 0.0
+        self.state = ControllerState()
+        self.state.stiffness[:] = self.params.stiffness_n_per_m
+
+    # -- pieces --------------------------------------------------------------------------------
+    def _target_bend(self, ground_rad: float) -> float:
+        """Signed bend for a ground angle: + bends the fore legs (uphill), - the hind legs.
+
+        ``bending_m`` on the nominal 15 deg slope, scaled by tan(angle) / tan(15 deg) on others,
+        and never more than ``bending_m`` (the bending effector is the most the legs bend)."""
+        b = self.params.bending_m * math.tan(ground_rad) / math.tan(NOMINAL_SLOPE_RAD)
+        return max(-self.params.bending_m, min(self.params.bending_m, b))
+
+    def centers(self, p: float) -> tuple[np.ndarray, np.ndarray]:
+        """Ellipse centres (x, z) per leg in the body frame for a signed centre movement p."""
+        g = self.geometry
+        bend_legs = LEG_END * math.copysign(1.0, p) > 0  # the uphill side bends (Eq 6)
+        shift_legs = ~bend_legs  # the downhill side moves downhill (Eq 9)
+        z = np.full(4, -(self.params.initial_position_m - g.foot_radius_m))
+        x = g.hips[:, 0].copy()
+        if p != 0.0:
+            z = z + np.where(bend_legs, tr.center_shift_z(abs(p)), 0.0)
+            x = x + np.where(shift_legs, tr.center_shift_x(-p, self.params.gamma), 0.0)
+        return x, z
+
+    @staticmethod
+    def posture_angle(x: np.ndarray, z: np.ndarray) -> float:
+        """Angle (rad) between the body x axis and the line through fore and hind centres."""
+        dx = 0.5 * (x[0] + x[1]) - 0.5 * (x[2] + x[3])
+        dz = 0.5 * (z[0] + z[1]) - 0.5 * (z[2] + z[3])
+        return math.atan2(dz, dx)
+
+    def expected_load(self, theta: np.ndarray) -> np.ndarray:
+        """The share of body weight a foot is expected to carry along body z (N): m g / 2 in the
+        stance half of the ellipse, 0 in swing, blended linearly over ``load_blend`` of a half
+        period around the touchdown and lift-off points."""
+        prm = self.params
+        # -cos(theta) > 0 in stance; its magnitude near the switch points is ~ the phase distance
+        w = np.clip(0.5 - np.cos(theta) / (math.pi * max(prm.load_blend, 1e-9) / 2.0) * 0.5,
+                    0.0, 1.0) if prm.load_blend > 0 else (np.cos(theta) < 0).astype(float)
+        return w * (0.5 * prm.robot_mass_kg * GRAVITY)
+
+    # -- the control step -----------------------------------------------------------------------
+    def step(self, dt_s: float, roll: float, pitch: float, yaw: float,
+             foot_force_z: np.ndarray) -> np.ndarray:
+        """One control step; returns the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee)."""
+        prm, sw, st = self.params, self.switches, self.state
+        t = self.time_s
+
+        # 1-2. slope recognition and the centre-point polynomial
+        p_now = float(tr.center_polynomial(t, self._p_start, prm.transition_s,
+                                           self._p_from, self._p_to))
+        cx, cz = self.centers(p_now)
+        posture = self.posture_angle(cx, cz)
+        if sw.slope_recognition and t >= prm.start_ramp_s:
+            if self.recognizer.update(pitch, posture, dt_s) and sw.position_control:
+                self._p_from, self._p_to, self._p_start = p_now, self._target_bend(
+                    self.recognizer.target_rad), t
+        else:
+            self.recognizer.pitch_filtered = pitch if not sw.slope_recognition else \
+                self.recognizer.pitch_filtered
+        target = self.recognizer.target_rad if sw.slope_recognition else 0.0
+
+        # 3. ellipse, heights, rotation
+        ramp = min(1.0, t / prm.start_ramp_s) if prm.start_ramp_s > 0 else 1.0
+        theta = tr.gait_phase(t, prm.period_s, TROT_PHASE)
+        bend_legs = LEG_END * math.copysign(1.0, p_now) > 0
+        h_up, h_low = tr.compensated_heights(prm.foot_height_m, abs(p_now), prm.beta)
+        h_up = np.where(bend_legs, h_up, prm.foot_height_m) * ramp
+        h_low = np.where(bend_legs, h_low, prm.foot_height_m) * ramp
+        ex = tr.ellipse_x(theta, prm.stride_m * ramp)
+        ez = tr.ellipse_z(theta, h_up, h_low)
+        if prm.rotation == "ground":
+            rot = posture
+        else:
+            rot = self.recognizer.pitch_filtered if target != 0.0 else 0.0
+        ex, ez = tr.rotate_trajectory(ex, ez, rot)
+        foot = np.stack([cx + ex, LEG_SIDE * (self.geometry.hip_y_m +
+                                              self.geometry.abduction_offset_m), cz + ez], axis=1)
+
+        # 4. admittance along body z, variable stiffness
+        stiffness = np.full(4, prm.stiffness_n_per_m)
+        level = 0
+        if sw.impedance:
+            if sw.variable_impedance:
+                level = self.variable.level(yaw, roll)
+                stiffness = self.variable.stiffness(prm.stiffness_n_per_m, yaw, roll, LEG_SIDE)
+            if prm.damping_n_s_per_m is None:
+                damping = critical_damping(prm.mass_kg, stiffness)
+            else:
+                damping = prm.damping_n_s_per_m
+            delta = self.admittance.step(foot_force_z, dt_s, prm.mass_kg, damping, stiffness)
+            sag = self.expected.step(self.expected_load(theta), dt_s, prm.mass_kg, prm.damping,
+                                     prm.stiffness_n_per_m)
+            foot[:, 2] += delta - sag
+
+        q = leg_ik(foot, self.geometry)
+
+        # report
+        moving = abs(self._p_to - p_now) > 1e-9
+        if moving:
+            st.stage = 1 if abs(self._p_to) > abs(self._p_from) else 3
+        else:
+            st.stage = 2 if target != 0.0 else 0
+        st.target_slope_rad = target
+        st.slope_estimate_rad = self.recognizer.estimate(posture)
+        st.posture_angle_rad = posture
+        st.rotation_rad = rot
+        st.p_m = p_now
+        st.impedance_level = level
+        st.stiffness = stiffness
+        st.foot_target = foot
+        st.delta = self.admittance.delta - self.expected.delta
+        st.swing = tr.in_swing(theta)
+        self.time_s = t + dt_s
+        return q.reshape(12)

@@ -1,0 +1,88 @@
+"""The admittance (impedance) module of Fig 8, Eq (5), and the variable impedance of Eq (10).
+
+Input: the contact force f on a foot (N); output: a position offset delta (m) that is added to
+the desired foot position before inverse kinematics. One filter state per foot, integrated with
+semi-implicit Euler at the control rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def critical_damping(mass_kg, stiffness_n_per_m):
+    """B = 2 sqrt(M K), the critical damping used throughout the paper (Sec III.A, Eq (10))."""
+    return 2.0 * np.sqrt(mass_kg * stiffness_n_per_m)
+
+
+def admittance_acceleration(force_n, delta_m, rate_m_s, mass_kg, damping_n_s_per_m,
+                            stiffness_n_per_m):
+    """Eq (5) / Eq (10): delta'' = (f - B delta' - K delta) / M."""
+    return (force_n - damping_n_s_per_m * rate_m_s - stiffness_n_per_m * delta_m) / mass_kg
+
+
+def critically_damped_step(t, force_n, mass_kg, stiffness_n_per_m):
+    """Analytic response of Eq (5) with B = 2 sqrt(M K) to a force step at t = 0 from rest:
+    delta(t) = f / K (1 - (1 + w t) exp(-w t)), w = sqrt(K / M). (For tests and docs.)"""
+    w = np.sqrt(stiffness_n_per_m / mass_kg)
+    return force_n / stiffness_n_per_m * (1.0 - (1.0 + w * t) * np.exp(-w * t))
+
+
+class AdmittanceFilter:
+    """State (delta, delta') of Eq (5) for n feet; M, B, K may be per foot (arrays) or shared."""
+
+    def __init__(self, n: int = 4) -> None:
+        self.delta = np.zeros(n)
+        self.rate = np.zeros(n)
+
+    def reset(self) -> None:
+        self.delta[:] = 0.0
+        self.rate[:] = 0.0
+
+    def step(self, force_n, dt_s: float, mass_kg, damping_n_s_per_m, stiffness_n_per_m):
+        """Advance by dt with the force held; returns delta (m), a view of the state."""
+        acc = admittance_acceleration(force_n, self.delta, self.rate, mass_kg,
+                                      damping_n_s_per_m, stiffness_n_per_m)
+        self.rate += acc * dt_s
+        self.delta += self.rate * dt_s
+        return self.delta
+
+
+@dataclass(frozen=True)
+class VariableImpedance:
+    """Fig 12 / Eq (10): stiffness K_i = K +- kappa_i when yaw (and roll) exceed their references.
+
+    ``kappa_step`` (100 N/m) and ``levels`` (4) give kappa_i in {100, 200, 300, 400} N/m. The level
+    i is 1 when |yaw| exceeds ``yaw_ref_rad`` and rises by one per further ``yaw_step_rad`` of yaw
+    error; a roll beyond ``roll_ref_rad`` that leans to the side the yaw turns toward (the paper:
+    yaw > 0 goes with roll < 0 on a slope) adds one more level, capped at ``levels``.
+
+    Sign: yaw > 0 means the nose has turned left. The left legs get K + kappa_i, the right legs
+    K - kappa_i (mirrored for yaw < 0). A stiffer stance leg yields less under load, so it keeps its
+    foot lower and takes more of the trunk's weight and traction: the stiffer side pushes harder,
+    which turns the nose back toward the right, and it lifts the side that the roll lowers.
+    """
+
+    yaw_ref_rad: float = np.deg2rad(2.0)
+    yaw_step_rad: float = np.deg2rad(2.0)
+    roll_ref_rad: float = np.deg2rad(2.0)
+    kappa_step_n_per_m: float = 100.0
+    levels: int = 4
+
+    def level(self, yaw_rad: float, roll_rad: float) -> int:
+        """The state index i of Eq (10): 0 (nominal) to ``levels``."""
+        err = abs(yaw_rad) - self.yaw_ref_rad
+        if err <= 0.0:
+            return 0
+        i = 1 + int(err // self.yaw_step_rad)
+        if abs(roll_rad) > self.roll_ref_rad and yaw_rad * roll_rad < 0.0:
+            i += 1
+        return min(i, self.levels)
+
+    def stiffness(self, stiffness_n_per_m: float, yaw_rad: float, roll_rad: float,
+                  side: np.ndarray) -> np.ndarray:
+        """Eq (10): per-leg K_i; ``side`` is +1 for left legs and -1 for right legs."""
+        kappa = self.kappa_step_n_per_m * self.level(yaw_rad, roll_rad)
+        return stiffness_n_per_m + np.sign(yaw_rad) * kappa * side

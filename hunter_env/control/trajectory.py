@@ -1,0 +1,85 @@
+"""Foot trajectory of the paper: the ellipse, its rotation, and the centre-point movement.
+
+Every function is pure and works on scalars or numpy arrays (one entry per leg).
+Coordinates are the paper's trajectory frame: x forward, z up (toward the body), origin at the
+ellipse's nominal centre, which sits ``initial_position`` below the hip.
+
+Sign conventions where the paper leaves them open (README, "Controller"):
+
+- Eq (1)-(2): phase theta = 2 pi t / T + alpha. For -pi/2 < theta < pi/2 the foot is on the upper
+  half of the ellipse moving forward (swing); on the lower half it moves backward (stance).
+- Eq (6)-(8): p(t) >= 0 is the movement of the centre *toward the body* (the leg bends).
+  The paper's Eq (7)-(8) read h_upper = h_f + p/beta, h_lower = h_f - p/beta with its z axis
+  pointing to the ground (p < 0 toward the body); the text asks for the effect "the lower height
+  gets short -> slip; compensate". In our z-up frame the same law is
+  h_upper = h_f - p/beta, h_lower = h_f + p/beta: the stance half deepens as the leg bends.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TWO_PI = 2.0 * np.pi
+
+
+def gait_phase(t: float, period_s: float, alpha: float | np.ndarray) -> float | np.ndarray:
+    """Eq (1)-(2): the ellipse angle theta = 2 pi t / T + alpha (rad)."""
+    return TWO_PI * t / period_s + alpha
+
+
+def ellipse_x(theta, stride_m, center_m=0.0):
+    """Eq (1): x(t) = l_f / 2 sin(theta) + c."""
+    return 0.5 * stride_m * np.sin(theta) + center_m
+
+
+def ellipse_z(theta, height_upper_m, height_lower_m=None):
+    """Eq (2) with Eq (7)-(8)'s split heights: z(t) = h / 2 cos(theta).
+
+    The upper half (cos theta >= 0) uses ``height_upper_m``, the lower half ``height_lower_m``
+    (the same as the upper one when not given), so the curve stays continuous at cos theta = 0.
+    """
+    cos_t = np.cos(theta)
+    if height_lower_m is None:
+        return 0.5 * height_upper_m * cos_t
+    return 0.5 * np.where(cos_t >= 0.0, height_upper_m, height_lower_m) * cos_t
+
+
+def in_swing(theta) -> bool | np.ndarray:
+    """True on the upper half of the ellipse (foot in the air, moving forward)."""
+    return np.cos(theta) > 0.0
+
+
+def rotate_trajectory(x, z, slope_rad):
+    """Eq (3): rotate (x, z) by the slope angle phi: x' = x cos phi - z sin phi,
+    z' = x sin phi + z cos phi (positive phi tilts the forward end up, for climbing)."""
+    c, s = np.cos(slope_rad), np.sin(slope_rad)
+    return x * c - z * s, x * s + z * c
+
+
+def center_polynomial(t, t_start_s, duration_s, p_from_m, p_to_m):
+    """p(t) of Eq (6) and (9): the cubic from p_from to p_to over [t_start, t_start + duration]
+    with zero rate at both ends (p = p0 + (p1 - p0)(3 s^2 - 2 s^3), s = (t - t0)/D in [0, 1]);
+    constant outside. A negative change (p1 < p0) is the recovery of Sec III.D."""
+    if duration_s <= 0.0:
+        return p_to_m
+    s = np.clip((t - t_start_s) / duration_s, 0.0, 1.0)
+    return p_from_m + (p_to_m - p_from_m) * s * s * (3.0 - 2.0 * s)
+
+
+def center_shift_z(p_m):
+    """Eq (6): z(t) = h_f / 2 cos(theta) + p(t); the centre moves toward the body by p."""
+    return p_m
+
+
+def center_shift_x(p_m, gamma):
+    """Eq (9): x(t) = l_f / 2 sin(theta) + c + p(t) / gamma; ``p_m`` carries its direction
+    (negative moves the ellipse backward)."""
+    return p_m / gamma
+
+
+def compensated_heights(height_m, p_m, beta):
+    """Eq (7)-(8) in our z-up frame: (h_upper, h_lower) = (h_f - p/beta, h_f + p/beta).
+
+    Both stay >= 0 (an excessive compensation is clipped there)."""
+    delta = p_m / beta
+    return np.maximum(height_m - delta, 0.0), np.maximum(height_m + delta, 0.0)

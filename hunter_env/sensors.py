@@ -1,0 +1,110 @@
+"""Read-outs from MjData: body angles, angular and linear velocity, foot contact forces.
+
+Kept apart from the task (score, termination) and from the env plumbing (dm_control style).
+All read-outs are vectorised; none loops over the scene's contacts in Python.
+
+Angle conventions (rad, README "Conventions"): yaw about world z (nose left positive), roll about
+the body x axis (left side up positive), pitch *nose-up positive* (the paper's sign: climbing
+gives pitch > 0). Euler order z-y-x (yaw, then pitch, then roll).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from hunter_env.model import LEGS
+
+#: a foot whose contact force is above this is "in contact" (N)
+CONTACT_THRESHOLD_N = 1.0
+
+
+def quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """(roll, pitch nose-up, yaw) in rad from a unit quaternion (MuJoCo order w, x, y, z)."""
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    pitch_rh = math.asin(1.0 if s > 1.0 else (-1.0 if s < -1.0 else s))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, -pitch_rh, yaw
+
+
+class HunterSensors:
+    """Addresses of HUNTER's sensors and bodies in a compiled model, and the read-outs."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        def adr(name: str) -> slice:
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+            start = int(model.sensor_adr[sid])
+            return slice(start, start + int(model.sensor_dim[sid]))
+
+        self.quat = adr("imu_quat")
+        self.gyro = adr("imu_gyro")
+        self.acc = adr("imu_acc")
+        self.vel = adr("imu_vel")
+        self.trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+        self.foot_bodies = np.array(
+            [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_foot") for leg in LEGS]
+        )
+        self.foot_geoms = np.array(
+            [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in LEGS]
+        )
+        self.joint_qpos = slice(7, 19)
+        self.joint_qvel = slice(6, 18)
+
+    def rpy(self, data: mujoco.MjData) -> tuple[float, float, float]:
+        """(roll, pitch, yaw) of the trunk from the IMU orientation sensor (rad)."""
+        w, x, y, z = data.sensordata[self.quat]
+        return quat_to_rpy(float(w), float(x), float(y), float(z))
+
+    def trunk_rotation(self, data: mujoco.MjData) -> np.ndarray:
+        """World-from-body rotation matrix (3, 3) of the trunk."""
+        return data.xmat[self.trunk].reshape(3, 3)
+
+    def foot_forces_world(self, data: mujoco.MjData) -> np.ndarray:
+        """Net contact force on each foot (4, 3) in the world frame (N): the ground's push.
+
+        MuJoCo's ``cfrc_ext`` (filled by mj_rnePostConstraint, which the IMU accelerometer
+        requires on every step) holds each body's external force; the foot bodies carry only
+        their foot sphere's contacts.
+        """
+        return data.cfrc_ext[self.foot_bodies, 3:6]
+
+    def foot_forces_body(self, data: mujoco.MjData) -> np.ndarray:
+        """Foot contact forces (4, 3) in the trunk frame (N)."""
+        return self.foot_forces_world(data) @ self.trunk_rotation(data)
+
+    def contact_flags(self, data: mujoco.MjData) -> np.ndarray:
+        forces = self.foot_forces_world(data)
+        return np.einsum("ij,ij->i", forces, forces) > CONTACT_THRESHOLD_N**2
+
+    def body_velocity(self, data: mujoco.MjData) -> np.ndarray:
+        """Linear velocity of the IMU in the trunk frame (m/s)."""
+        return data.sensordata[self.vel]
+
+    def angular_velocity(self, data: mujoco.MjData) -> np.ndarray:
+        """Gyro: trunk angular velocity in the trunk frame (rad/s)."""
+        return data.sensordata[self.gyro]
+
+
+def contact_forces_by_loop(model: mujoco.MjModel, data: mujoco.MjData,
+                           geoms: np.ndarray) -> np.ndarray:
+    """Reference implementation for tests: sum mj_contactForce over every contact, per geom.
+
+    Returns the world-frame force (len(geoms), 3) that the other geom exerts on each geom.
+    """
+    out = np.zeros((len(geoms), 3))
+    buf = np.zeros(6)
+    for i in range(data.ncon):
+        con = data.contact[i]
+        mujoco.mj_contactForce(model, data, i, buf)
+        frame = con.frame.reshape(3, 3)
+        # contact-frame force acts from geom1 on geom2 along the normal (frame row 0)
+        f_world = frame.T @ buf[:3]
+        for k, g in enumerate(geoms):
+            if con.geom2 == g:
+                out[k] += f_world
+            elif con.geom1 == g:
+                out[k] -= f_world
+    return out
