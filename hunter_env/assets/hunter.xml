@@ -48,7 +48,7 @@
     <light name="spotlight" mode="targetbodycom" target="trunk" pos="0 -2 4" diffuse="0.8 0.8 0.8"/>
     <body name="trunk" pos="0 0 0.445" childclass="hunter">
       <freejoint name="root"/>
-      <inertial pos="0 0 0" mass="15.6" diaginertia="0.0899 0.4719 0.5358"/>
+      <inertial pos="0.0188 0 0" mass="15.6" diaginertia="0.0899 0.4719 0.5358"/>
       <geom name="trunk_visual" class="visual" type="box" size="0.3 0.115 0.055" rgba="0.2 0.3 0.6 1"/>
       <geom name="trunk_collision" class="collision" type="box" size="0.3 0.115 0.055"/>
       <site name="imu" pos="0 0 0" size="0.01"/>

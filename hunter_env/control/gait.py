@@ -37,11 +37,16 @@ STAGES = ("flat", "flat_to_slope", "slope", "slope_to_flat")
 
 @dataclass(frozen=True)
 class GaitParams:
-    """Trajectory and impedance parameters. Defaults: the paper's Sec III.E simulation."""
+    """Trajectory and impedance parameters.
+
+    Defaults: the paper's Sec III.E simulation (l_f 0.082 m, M 18 kg, K 3000 N/m, ...) except
+    two values that do not trot in MuJoCo (README, "Deviations"): the period T is 0.8 s (paper
+    1.0 s) and the foot height h_f is 0.030 m (paper 0.080 m; Table I's lower bound).
+    """
 
     stride_m: float = 0.082
-    foot_height_m: float = 0.080
-    period_s: float = 1.0
+    foot_height_m: float = 0.030
+    period_s: float = 0.8
     #: vertical hip-to-sole distance at the ellipse centre ("initial position", Table I)
     initial_position_m: float = 0.445
     #: fore/hind leg-height difference on the 15 deg slope ("bending effector", Table I)
