@@ -1,0 +1,23 @@
+"""HUNTER trotting on flat ground and slopes: MuJoCo model, the paper's controller, Gymnasium envs.
+
+Importing this package registers the Gymnasium ids below and nothing more (no model is built and
+MuJoCo is not imported until an env is made). ``gym.make("hunter_env:HunterSlope-v0")`` imports
+it for you.
+
+max_episode_steps (one step = one 1 s gait cycle by default): about twice the time the paper's
+gait needs to reach the goal at its no-slip speed 2 l_f / T = 0.164 m/s, plus the 1 s start-up
+ramp, rounded up to ten: slope1 3.7 m to go -> 50, slope2 5.2 m -> 70, flat 3.7 m -> 50.
+"""
+
+from gymnasium.envs.registration import register
+
+#: id -> (course, max_episode_steps)
+ENV_IDS = {
+    "HunterSlope-v0": ("slope1", 50),
+    "HunterCourse-v0": ("slope2", 70),
+    "HunterFlat-v0": ("flat", 50),
+}
+
+for _id, (_course, _steps) in ENV_IDS.items():
+    register(id=_id, entry_point="hunter_env.env:HunterEnv", max_episode_steps=_steps,
+             kwargs={"course": _course})
