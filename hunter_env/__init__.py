@@ -4,9 +4,10 @@ Importing this package registers the Gymnasium ids below and nothing more (no mo
 MuJoCo is not imported until an env is made). ``gym.make("hunter_env:HunterSlope-v0")`` imports
 it for you.
 
-max_episode_steps (one step = one 1 s gait cycle by default): about twice the time the paper's
-gait needs to reach the goal at its no-slip speed 2 l_f / T = 0.164 m/s, plus the 1 s start-up
-ramp, rounded up to ten: slope1 3.7 m to go -> 50, slope2 5.2 m -> 70, flat 3.7 m -> 50.
+max_episode_steps (one step = one gait cycle by default): about twice the cycles the paper's gait
+needs to reach the goal at no slip, where a cycle advances 2 l_f = 0.164 m whatever the period,
+plus the start-up ramp, rounded up to ten: slope1 3.7 m to go = 22.6 cycles -> 50; slope2 5.2 m
+= 31.7 cycles -> 70; flat 3.7 m -> 50.
 """
 
 from gymnasium.envs.registration import register

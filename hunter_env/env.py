@@ -170,7 +170,8 @@ class HunterEnv(gym.Env):
     foot force (Eq (5), (10)) and slope recognition from pitch (Fig 7). The agent does not drive
     the joints: it chooses the gait parameters and impedance gains the controller uses, as the
     paper's evolutionary tuner does. One env step runs ``cycles_per_step`` gait cycles (period
-    T = 1 s) of the 100 Hz controller with the action held. A constant action over a whole
+    T = ``GaitParams.period_s``, 0.8 s; the paper's 1 s does not trot in MuJoCo) of the 100 Hz
+    controller with the action held. A constant action over a whole
     episode is exactly what the tuner evaluates; an RL agent may change it cycle by cycle.
 
     ## Action Space
@@ -224,7 +225,7 @@ class HunterEnv(gym.Env):
     S_vmin = 100 alpha1 / max(|V1|, v_floor), S_vmax = 100 alpha2 V2. P, R, Y: the maximum
     |pitch|, |roll|, |yaw| so far, in degrees; V1 (< 0) the minimum and V2 (>= 0) the maximum
     forward velocity along the course, measured on the gait-cycle average velocity
-    (s(t) - s(t - T)) / T once the gait has run one period after its 1 s start-up ramp. A
+    (s(t) - s(t - T)) / T once the gait has run one period after its start-up ramp (1 s). A
     missing V1 or V2 contributes 0 (the paper's rule; so a robot that never slips back gets
     S_vmin = 0); ``no_backward="floor"`` scores "never backward" as |V1| = v_floor instead.
 
@@ -252,8 +253,8 @@ class HunterEnv(gym.Env):
     - success (``is_success``): the trunk passed the course's goal, 1 m onto its final segment.
 
     Truncated: by the TimeLimit wrapper, ``max_episode_steps`` (registered: 50 steps for
-    HunterSlope-v0 and HunterFlat-v0, 70 for HunterCourse-v0: about twice the time the paper's
-    gait needs at its no-slip speed of 2 l_f / T = 0.164 m/s, plus the start-up ramp).
+    HunterSlope-v0 and HunterFlat-v0, 70 for HunterCourse-v0: about twice the cycles the paper's
+    gait needs at no slip, where one cycle advances 2 l_f = 0.164 m, plus the start-up ramp).
 
     ## Arguments
 
