@@ -1,0 +1,74 @@
+"""The DEAP pieces: creator classes, the toolbox under DEAP's fixed names, the statistics.
+
+The creator classes are created once, at import, at module level, so that individuals pickle (in
+checkpoints) and unpickle in any process that imports this module. The toolbox holds only
+module-level functions and ``functools.partial``-style registrations, no lambdas.
+
+Toolbox names (DEAP's conventions, as in ``deap.algorithms``):
+
+- ``individual`` / ``population``: uniform random genomes within the gene bounds;
+- ``mate``: bounded simulated binary crossover (``tools.cxSimulatedBinaryBounded``);
+- ``mutate``: bounded polynomial mutation (``tools.mutPolynomialBounded``);
+- ``select``: tournament selection (``tools.selTournament``);
+- ``evaluate``: :func:`evolve.fitness.evaluate` bound to the run's :class:`EvalSpec`;
+- ``map``: the backend's map (parallel, order preserving).
+
+All of DEAP's operators draw from Python's ``random`` module, so the GA's random stream is that
+module's state: seeded from the run's seed, saved in every checkpoint, restored on resume.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+
+import numpy as np
+from deap import base, creator, tools
+
+from evolve import fitness
+from evolve.genome import GeneSpace, random_genes
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", RuntimeWarning)  # re-created on module reload
+    creator.create("GaitFitness", base.Fitness, weights=(1.0,))
+    creator.create("Gait", list, fitness=creator.GaitFitness)
+
+Gait = creator.Gait
+
+
+def build_toolbox(space: GeneSpace, ga, spec: fitness.EvalSpec, map_fn: Callable = map,
+                  gene_mutation_prob: float | None = None) -> base.Toolbox:
+    """The toolbox for a run: ``ga`` is a config.GAConfig, ``map_fn`` the backend's map."""
+    low, high = list(space.low), list(space.high)
+    indpb = (1.0 / space.size) if gene_mutation_prob is None else gene_mutation_prob
+    tb = base.Toolbox()
+    tb.register("genes", random_genes, low, high)
+    tb.register("individual", tools.initIterate, creator.Gait, tb.genes)
+    tb.register("population", tools.initRepeat, list, tb.individual)
+    tb.register("mate", tools.cxSimulatedBinaryBounded, eta=ga.crossover_eta, low=low, up=high)
+    tb.register("mutate", tools.mutPolynomialBounded, eta=ga.mutation_eta, low=low, up=high,
+                indpb=indpb)
+    tb.register("select", tools.selTournament, tournsize=ga.tournament_size)
+    tb.register("evaluate", fitness.evaluate, spec)
+    tb.register("map", map_fn)
+    return tb
+
+
+def fitness_value(individual) -> float:
+    """The single objective of an evaluated individual (Statistics key)."""
+    return individual.fitness.values[0]
+
+
+def make_statistics() -> tools.Statistics:
+    """min, mean, max, std of the population's fitness."""
+    stats = tools.Statistics(fitness_value)
+    stats.register("min", np.min)
+    stats.register("mean", np.mean)
+    stats.register("max", np.max)
+    stats.register("std", np.std)
+    return stats
+
+
+def make_hall_of_fame(size: int) -> tools.HallOfFame:
+    """The best ``size`` distinct genomes ever evaluated."""
+    return tools.HallOfFame(size)
