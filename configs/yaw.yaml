@@ -1,0 +1,32 @@
+# The paper's trajectory search (Sec II.D, Table I) on slope model 1 (flat -> 15 deg -> flat).
+#   evolve run configs/yaw.yaml
+name: yaw
+env:
+  id: HunterSlope-v0
+  # max_episode_steps: null   -> the registered limit (one env step = one gait cycle)
+  kwargs: {}
+# Table I: the four trajectory genes and their bounds (m)
+genes:
+  stride_m:           {low: 0.065, high: 0.085}
+  foot_height_m:      {low: 0.03,  high: 0.06}
+  initial_position_m: {low: 0.44,  high: 0.45}
+  bending_m:          {low: 0.11,  high: 0.14}
+# the impedance of Sec III.A, held fixed during the trajectory search
+fixed:
+  mass_kg: 18.0
+  stiffness_n_per_m: 3000.0
+fitness: S_t          # Eq (4): S_theta + S_vmin + S_vmax
+ga:
+  generations: 30     # Table I (generation 1 is the random initial population)
+  population: 16      # Table I
+  crossover_prob: 0.9 # Table I: a pair is mated by bounded SBX
+  mutation_prob: 0.1  # Table I: an individual is mutated by bounded polynomial mutation
+  crossover_eta: 15.0
+  mutation_eta: 20.0
+  tournament_size: 3
+  elitism: 1
+  hall_of_fame: 5
+seed: 1
+workers: 2
+backend: process
+output_dir: runs

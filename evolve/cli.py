@@ -1,0 +1,266 @@
+"""``evolve``: run, resume, replay and inspect the GA tuner.
+
+    evolve run CONFIG [--workers N] [--seed S] [--out DIR] [--set key.path=value ...]
+    evolve resume RUN_DIR [--workers N] [--force]
+    evolve replay RUN_DIR|best.json [--course NAME] [--video FILE] [--viewer]
+    evolve show RUN_DIR
+
+Exit codes: 0 success; 2 bad input (config, arguments, run directory); 1 an unexpected error;
+130 interrupted (Ctrl-C or SIGTERM; the run can be resumed).
+
+More subcommands plug in without editing this file: a module listed in
+:data:`PLUGIN_COMMANDS` that exists is imported and its ``register(subparsers)`` adds its parser,
+with ``set_defaults(handler=fn)`` where ``fn(args) -> int`` (raise ``ConfigError`` for bad input).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import importlib.util
+import os
+import signal
+import sys
+import traceback
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+from evolve.config import ConfigError
+
+#: modules that may add subcommands (``evolve bench``: issue 6; ``evolve reproduce``: issue 5)
+PLUGIN_COMMANDS = ("evolve.bench", "evolve.reproduce")
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM stops a run like Ctrl-C does (workers stopped, last checkpoint kept)."""
+    def handler(signum, frame):  # noqa: ARG001
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupted(run_dir: Path) -> int:
+    from evolve.run import list_checkpoints
+
+    found = list_checkpoints(run_dir)
+    where = f"after generation {found[-1][0]}" if found else "before the first generation ended"
+    print(f"\ninterrupted {where}; continue with: evolve resume {run_dir}", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
+def _finished(run_dir: Path, state, config) -> None:
+    from evolve.report import format_score
+
+    best = state.hall_of_fame[0]
+    genes = ", ".join(f"{n} {v:.6g}" for n, v in zip(config.gene_names, best, strict=True))
+    print(f"\nbest {config.fitness} = {best.fitness.values[0]:.6g} (generation "
+          f"{getattr(best, 'generation', '?')}): {genes}")
+    print(format_score(getattr(best, "score", {})))
+    print(f"\nresults in {run_dir}: config.yaml, versions.json, logbook.csv, hall_of_fame.json, "
+          f"best.json, fitness.png, run.log, checkpoints/\n"
+          f"replay the best gait: evolve replay {run_dir}")
+
+
+# -- commands ------------------------------------------------------------------------------------
+def cmd_run(args: argparse.Namespace) -> int:
+    from evolve import run
+    from evolve.config import load_config
+
+    config = load_config(args.config, args.set, probe=True, seed=args.seed,
+                         workers=args.workers)
+    run_dir = run.new_run_dir(config, args.out)
+    print(f"{config.name}: {config.env.id}, {config.ga.generations} generations x "
+          f"{config.ga.population} individuals, fitness {config.fitness}, seed {config.seed}, "
+          f"{config.workers} {config.backend} worker(s)\nrun directory: {run_dir}", flush=True)
+    with _sigterm_as_interrupt():
+        try:
+            state = run.start(config, run_dir)
+        except KeyboardInterrupt:
+            return _interrupted(run_dir)
+    _finished(run_dir, state, config)
+    return EXIT_OK
+
+
+def cmd_resume(args: argparse.Namespace) -> int:
+    from evolve import run
+
+    run_dir = Path(args.run_dir)
+    with _sigterm_as_interrupt():
+        try:
+            state = run.resume(run_dir, force=args.force, workers=args.workers)
+        except KeyboardInterrupt:
+            return _interrupted(run_dir)
+    _finished(run_dir, state, run.load_run_config(run_dir))
+    return EXIT_OK
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    if args.video and not os.environ.get("DISPLAY"):
+        os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (before mujoco loads)
+    from evolve.fitness import probe_env
+    from evolve.report import fitness_matches, format_score, load_best, replay
+
+    best, folder = load_best(Path(args.path))
+    kwargs = dict(best["env"].get("kwargs") or {})
+    if args.course is not None:
+        kwargs["course"] = args.course
+    error = probe_env(best["env"]["id"], kwargs)
+    if error:
+        raise ConfigError([f"--course {args.course}: {error}" if args.course else error],
+                          "replay")
+    outcome = replay(best, Path(args.out) if args.out else folder, course=args.course,
+                     video=Path(args.video) if args.video else None, viewer=args.viewer,
+                     max_episode_steps=args.max_episode_steps)
+    res = outcome.result
+    where = args.course or kwargs.get("course") or best["env"]["id"]
+    print(f"replay of {best.get('run', '?')} best on {where}: {best['fitness_key']} = "
+          f"{res.fitness:.6g} ({res.status}{': ' + res.reason if res.reason else ''}), "
+          f"{res.steps} env steps, {len(outcome.trace)} control steps")
+    print(format_score(res.score))
+    if outcome.stored_fitness is not None:
+        same = fitness_matches(res.fitness, outcome.stored_fitness)
+        print(f"best.json says {outcome.stored_fitness:.6g}: "
+              + ("identical" if same else "DIFFERENT (has the env changed since the run?)"))
+    for path in outcome.files:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    from evolve.report import summary
+
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "config.yaml").is_file():
+        raise ConfigError([f"{run_dir}: not a run directory (no config.yaml)"], "show")
+    print(summary(run_dir))
+    return EXIT_OK
+
+
+# -- parser --------------------------------------------------------------------------------------
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 0")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="evolve", description="Tune HUNTER's gait with a genetic algorithm (DEAP) on the "
+        "Gymnasium env, in parallel, resumably.",
+        epilog="exit codes: 0 success, 2 bad input, 1 unexpected error, 130 interrupted")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="start a GA run from a config file",
+                       description="Start a GA run. Outputs go to <output_dir>/<name>-<timestamp>/ "
+                       "(see the config) unless --out is given.")
+    p.add_argument("config", help="YAML config, e.g. configs/yaw.yaml")
+    p.add_argument("--workers", type=_positive_int, help="worker processes (config: workers)")
+    p.add_argument("--seed", type=_seed, help="random seed (config: seed)")
+    p.add_argument("--out", help="run directory (must not exist or be empty)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                   help="override a config value, e.g. --set ga.generations=5 "
+                   "--set env.kwargs.friction=0.8 (repeatable; values are YAML)")
+    p.set_defaults(handler=cmd_run)
+
+    p = sub.add_parser("resume", help="continue an interrupted run",
+                       description="Continue a run from its last finished generation; the result "
+                       "is identical to an uninterrupted run.")
+    p.add_argument("run_dir", help="the run directory")
+    p.add_argument("--workers", type=_positive_int, help="worker processes (results unchanged)")
+    p.add_argument("--force", action="store_true",
+                   help="resume even if package versions changed since the checkpoint")
+    p.set_defaults(handler=cmd_resume)
+
+    p = sub.add_parser("replay", help="run the best gait again, print its score, plot it",
+                       description="Replay the best individual of a run: prints the score "
+                       "breakdown, saves body_angles.png and foot_trajectory.png.")
+    p.add_argument("path", help="a run directory or a best.json")
+    p.add_argument("--course", help="another course (e.g. flat, slope1, slope2)")
+    p.add_argument("--video", metavar="FILE", help="also write a video (.mp4 or .gif)")
+    p.add_argument("--viewer", action="store_true", help="watch it in the MuJoCo viewer")
+    p.add_argument("--max-episode-steps", type=_positive_int,
+                   help="episode length in env steps (default: the run's)")
+    p.add_argument("--out", help="directory for the plots (default: next to best.json)")
+    p.set_defaults(handler=cmd_replay)
+
+    p = sub.add_parser("show", help="print a run's summary table",
+                       description="Per-generation table and the best genes of a run.")
+    p.add_argument("run_dir", help="the run directory")
+    p.set_defaults(handler=cmd_show)
+
+    for name in PLUGIN_COMMANDS:
+        _register_plugin(sub, name)
+    return parser
+
+
+def _register_plugin(sub, module_name: str) -> None:
+    try:
+        if importlib.util.find_spec(module_name) is None:
+            return
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # noqa: BLE001 - a broken plugin must not break `evolve run`
+        command = module_name.rpartition(".")[2]
+        p = sub.add_parser(command, help=f"(unavailable: {type(exc).__name__})")
+        p.set_defaults(handler=_broken_plugin(f"{module_name} failed to import: "
+                                              f"{type(exc).__name__}: {exc}"))
+        return
+    register = getattr(module, "register", None)
+    if callable(register):
+        register(sub)
+
+
+class _broken_plugin:  # noqa: N801 - used like a function
+    def __init__(self, message: str) -> None:
+        self.message = message
+
+    def __call__(self, args: argparse.Namespace) -> int:
+        print(f"evolve: {self.message}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except ConfigError as exc:
+        print(f"evolve: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: say what, exit 1
+        from evolve.run import RunError
+
+        if isinstance(exc, RunError):
+            print(f"evolve: {exc}", file=sys.stderr)
+        else:
+            traceback.print_exc()
+            print(f"evolve: unexpected error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+if __name__ == "__main__":
+    sys.exit(main())
