@@ -244,7 +244,7 @@ class HunterEnv(gym.Env):
 
     ## Episode End
 
-    Terminated, checked after every control step (the step stops there):
+    Terminated, checked after every control step (the step stops there at once):
 
     - fall (``fell``): trunk centre less than 0.22 m above the terrain under it, or |roll| or
       |pitch| above 50 deg;
@@ -258,12 +258,44 @@ class HunterEnv(gym.Env):
 
     ## Arguments
 
-    See ``docs/env.md`` for the table; every argument is keyword-only except ``course``, is
-    checked when the env is made, and raises ValueError naming itself and what is allowed.
-    Domain randomization (all off by default) is drawn from the env's ``np_random`` at each
-    reset: friction uniform in ``friction_range``, trunk mass (and inertia) scaled uniformly in
-    ``trunk_mass_scale_range``, and every sloped (non-zero-angle) segment's angle moved by a
-    uniform draw in +-``slope_jitter_deg``; the episode's draws are in ``env.unwrapped.sim.config``.
+    Checked when the env is made; a bad one (or an unknown one) raises ValueError saying what is
+    wrong and what is allowed. All but ``course`` are keyword-only.
+
+    | Argument                 | Default   | Meaning                                             |
+    |--------------------------|-----------|-----------------------------------------------------|
+    | ``course``               | the id's  | "flat", "slope1", "slope2" or [(length_m, angle_deg)] |
+    | ``impedance``            | True      | admittance on the foot force, Eq (5)                |
+    | ``position_control``     | True      | centre-point movement, Eq (6)-(9)                   |
+    | ``variable_impedance``   | True      | yaw/roll-dependent stiffness, Eq (10)               |
+    | ``slope_recognition``    | True      | slope recognition from pitch, Fig 7                 |
+    | ``friction``             | 0.6       | foot-ground friction coefficient                    |
+    | ``physics_dt``           | 0.002     | MuJoCo timestep (s)                                 |
+    | ``control_dt``           | 0.01      | controller period (s); a multiple of physics_dt     |
+    | ``cycles_per_step``      | 1         | gait cycles per env step                            |
+    | ``w1``, ``w2``, ``w3``   | 1.0       | weights of P, R, Y in S_theta (per degree)          |
+    | ``alpha1``               | 0.001     | S_vmin gain (m/s)                                   |
+    | ``alpha2``               | 0.5       | S_vmax gain (s/m)                                   |
+    | ``v_floor``              | 0.01      | floor on abs(V1) (m/s)                              |
+    | ``no_backward``          | "paper"   | "paper" (missing V1: 0) or "floor" (as v_floor)     |
+    | ``reset_noise_scale``    | 0.0       | +-uniform noise on joint qpos (rad), qvel (rad/s)   |
+    | ``damping_n_s_per_m``    | None      | impedance B; None: critical, 2 sqrt(M K)            |
+    | ``friction_range``       | None      | DR: (low, high) friction per reset                  |
+    | ``trunk_mass_scale_range`` | None    | DR: (low, high) scale of trunk mass and inertia     |
+    | ``slope_jitter_deg``     | 0.0       | DR: +-jitter on each sloped segment's angle (deg)   |
+    | ``render_mode``          | None      | "rgb_array" or "human"                              |
+    | ``width``, ``height``    | 640, 480  | rgb_array frame size                                |
+
+    Domain randomization (DR; all off by default) is drawn from the env's ``np_random`` at each
+    reset: friction and the trunk-mass scale uniform in their ranges, and every sloped
+    (non-zero-angle) segment's angle moved by a uniform draw in +-``slope_jitter_deg``; the
+    episode's draws are in ``env.unwrapped.sim.config``.
+
+    ## Rendering
+
+    ``rgb_array``: a (height, width, 3) uint8 frame from a side camera tracking the trunk (set
+    ``MUJOCO_GL=egl`` or ``osmesa`` headless); one frame per step, so ``metadata["render_fps"]`` is
+    1 / step duration. ``human``: ``mujoco.viewer.launch_passive`` at the first reset, same camera,
+    updated about 60 times per simulated second, in real time.
 
     Pickling or deep-copying an env gives a freshly made env with the same arguments, seed
     generator and spec (the MuJoCo objects are rebuilt); reset it before stepping.
