@@ -11,6 +11,7 @@ plumbing (spaces, seeding, rendering, pickling) live in :class:`HunterEnv`.
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -303,6 +304,16 @@ class HunterEnv(gym.Env):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
 
+    def __new__(cls, *args: Any, **kwargs: Any) -> HunterEnv:
+        # An unknown keyword is a ValueError at make() like every other bad argument, while
+        # __init__ keeps its exact signature for introspection (IDEs, config checkers).
+        names = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+        unknown = sorted(set(kwargs) - set(names))
+        if unknown:
+            raise ValueError(f"HunterEnv: unknown argument(s) {unknown}; "
+                             f"the arguments are {sorted(names)}")
+        return super().__new__(cls)
+
     def __init__(
         self,
         course: str | Sequence[tuple[float, float]] = "slope1",
@@ -330,12 +341,8 @@ class HunterEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
-        **unknown: Any,
     ) -> None:
-        kwargs = {k: v for k, v in locals().items() if k not in ("self", "unknown", "__class__")}
-        if unknown:
-            raise ValueError(f"HunterEnv: unknown argument(s) {sorted(unknown)}; "
-                             f"the arguments are {sorted(kwargs)}")
+        kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         self._kwargs = kwargs
 
         # -- what the simulation is made of (their own classes validate their values) ----------
@@ -556,3 +563,9 @@ class HunterEnv(gym.Env):
         self.__init__(**state["kwargs"])
         self.spec = state["spec"]
         self._np_random, self._np_random_seed = state["np_random"], state["np_random_seed"]
+
+
+# inspect.signature(HunterEnv) would show __new__'s (*args, **kwargs); show __init__'s arguments
+HunterEnv.__signature__ = inspect.signature(HunterEnv.__init__).replace(
+    parameters=list(inspect.signature(HunterEnv.__init__).parameters.values())[1:],
+    return_annotation=inspect.Signature.empty)

@@ -378,6 +378,15 @@ def test_bad_arguments_raise_at_make(kwargs, match):
         gym.make("HunterSlope-v0", **kwargs)
 
 
+def test_signature_lists_the_arguments():
+    import inspect
+
+    names = list(inspect.signature(HunterEnv).parameters)
+    assert names == list(inspect.signature(HunterEnv.__init__).parameters)[1:]
+    assert names[:2] == ["course", "impedance"] and names[-3:] == ["render_mode", "width", "height"]
+    assert len(names) == 24 and "unknown" not in names
+
+
 def test_switches_and_damping_reach_the_controller():
     env = make(impedance=False, slope_recognition=False, damping_n_s_per_m=300.0).unwrapped
     assert (env.sim.controller.switches.impedance, env.sim.controller.switches.slope_recognition,
