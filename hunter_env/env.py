@@ -97,17 +97,9 @@ SCORE_KEYS = ("S_theta", "S_vmin", "S_vmax", "S_t", "P", "R", "Y", "V1", "V2")
 
 
 def score_info(sim: HunterSim) -> dict[str, float]:
-    """Eq (4) so far, as plain floats; a V1 / V2 that does not exist is reported as 0.0.
-
-    (0.0 is outside V1's domain, V1 < 0, so it is unambiguous there; a V2 of 0.0 scores
-    S_vmax = 0 exactly as a missing V2 does.) ``ScoreTracker.breakdown`` says NaN instead, but
-    NaN breaks equality of infos (Gymnasium's determinism checks) and JSON logs.
-    """
-    out = {k: float(v) for k, v in sim.tracker.breakdown().items()}
-    for k in ("V1", "V2"):
-        if math.isnan(out[k]):
-            out[k] = 0.0
-    return out
+    """Eq (4) so far, as plain floats; a V1 / V2 that does not exist is reported as 0.0
+    (``ScoreTracker.breakdown``)."""
+    return sim.tracker.breakdown()
 
 
 # -- argument checks ----------------------------------------------------------------------------

@@ -57,7 +57,8 @@ class ContactParams:
 
     @property
     def damping_ratio(self) -> float:
-        return self.damping_n_s_per_m / (2.0 * math.sqrt(self.stiffness_n_per_m * self.load_mass_kg))
+        return self.damping_n_s_per_m / (
+            2.0 * math.sqrt(self.stiffness_n_per_m * self.load_mass_kg))
 
     @property
     def solref(self) -> tuple[float, float]:
@@ -132,7 +133,8 @@ def _compile_cached(config: ModelConfig) -> mujoco.MjModel:
 
 
 def build_model(course: Course | str | list = "flat", contact: ContactParams | None = None,
-                timestep: float = DEFAULT_TIMESTEP, trunk_mass_scale: float = 1.0) -> mujoco.MjModel:
+                timestep: float = DEFAULT_TIMESTEP,
+                trunk_mass_scale: float = 1.0) -> mujoco.MjModel:
     """A compiled model of HUNTER on ``course``; a fresh copy each call (safe to mutate)."""
     course = Course.from_spec(course)
     config = ModelConfig(

@@ -12,10 +12,10 @@ period after its start-up ramp. The average removes the trot's within-cycle surg
 the robot lost ground over a whole cycle (it slipped back), not that the trunk rocked.
 
 The paper's rule: where V1 or V2 does not exist, its term is 0. A robot that never moves backward
-therefore gets S_vmin = 0 under the paper's rule (``no_backward="paper"``, the default), less than a
-robot that slips back a little. ``no_backward="floor"`` scores "never backward" as a backward speed
-of ``v_floor`` instead, the best S_vmin possible. |V1| is floored at ``v_floor`` (m/s) either way, so
-a velocity a hair below zero cannot explode the score.
+therefore gets S_vmin = 0 under the paper's rule (``no_backward="paper"``, the default), less
+than a robot that slips back a little. ``no_backward="floor"`` scores "never backward" as a
+backward speed of ``v_floor`` instead, the best S_vmin possible. |V1| is floored at ``v_floor``
+(m/s) either way, so a velocity a hair below zero cannot explode the score.
 """
 
 from __future__ import annotations
@@ -124,15 +124,21 @@ class ScoreTracker:
         return self.v_max if self.v_max >= 0.0 and math.isfinite(self.v_max) else None
 
     def breakdown(self) -> dict[str, float]:
-        """S_theta, S_vmin, S_vmax, S_t, and P, R, Y (deg), V1, V2 (m/s; NaN where absent)."""
+        """S_theta, S_vmin, S_vmax, S_t, and P, R, Y (deg), V1, V2 (m/s), all plain floats.
+
+        A V1 or V2 that does not exist is reported as 0.0: outside V1's domain (V1 < 0), and a
+        V2 of 0.0 scores S_vmax = 0 exactly as a missing one does. (NaN would break equality of
+        infos in Gymnasium's determinism checks and JSON logs.)
+        """
         p, r, y = (math.degrees(a) for a in (self.max_pitch, self.max_roll, self.max_yaw))
         s_theta = stability_score(p, r, y, self.params)
         s_vmin = min_velocity_score(self.v1, self.params)
         s_vmax = max_velocity_score(self.v2, self.params)
-        return {
+        values = {
             "S_theta": s_theta, "S_vmin": s_vmin, "S_vmax": s_vmax,
             "S_t": total_score(s_theta, s_vmin, s_vmax),
             "P": p, "R": r, "Y": y,
-            "V1": math.nan if self.v1 is None else self.v1,
-            "V2": math.nan if self.v2 is None else self.v2,
+            "V1": 0.0 if self.v1 is None else self.v1,
+            "V2": 0.0 if self.v2 is None else self.v2,
         }
+        return {k: float(v) for k, v in values.items()}

@@ -69,7 +69,6 @@ class HunterSim:
         self.controller.params = replace_mass(self.controller.params, self.total_mass)
         self.tracker = ScoreTracker(self.config.score, self.controller.params.period_s,
                                     self.config.control_dt, self.controller.params.start_ramp_s)
-        self._warnings = self.data.warning.number
         self.reset()
 
     @property
@@ -138,7 +137,9 @@ class HunterSim:
         return self.trunk_x >= self.course.goal_x
 
     def warning_count(self) -> int:
-        return int(self._warnings.sum())
+        """MuJoCo warnings raised since the last reset (any kind: MuJoCo resets a diverged
+        state silently, the counters are what tells)."""
+        return int(self.data.warning.number.sum())
 
     # -- one control step -----------------------------------------------------------------------
     def control_step(self) -> None:
@@ -148,7 +149,7 @@ class HunterSim:
         fz = self.sensors.foot_forces_body(d)[:, 2]
         d.ctrl[:] = self.controller.step(self.config.control_dt, roll, pitch, yaw, fz)
         mujoco.mj_step(self.model, d, nstep=self.nsub)
-        if self._warnings.any() or not np.isfinite(d.qpos).all():
+        if d.warning.number.any() or not np.isfinite(d.qpos).all():
             self.unstable = True
         if d.ncon:
             self.max_penetration_m = max(self.max_penetration_m, -float(d.contact.dist.min()))

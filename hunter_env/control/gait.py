@@ -84,7 +84,8 @@ class GaitParams:
             if value < 0:
                 raise ValueError(f"gait parameter {name} must be >= 0, got {value!r}")
         if self.damping_n_s_per_m is not None and not self.damping_n_s_per_m > 0:
-            raise ValueError(f"damping_n_s_per_m must be > 0 or None, got {self.damping_n_s_per_m!r}")
+            raise ValueError(
+                f"damping_n_s_per_m must be > 0 or None, got {self.damping_n_s_per_m!r}")
         if self.rotation not in ("ground", "pitch"):
             raise ValueError(f"rotation must be 'ground' or 'pitch', got {self.rotation!r}")
 
@@ -207,7 +208,7 @@ class TrotController:
     # -- the control step -----------------------------------------------------------------------
     def step(self, dt_s: float, roll: float, pitch: float, yaw: float,
              foot_force_z: np.ndarray) -> np.ndarray:
-        """One control step; returns the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee)."""
+        """One control step; the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee)."""
         prm, sw, st = self.params, self.switches, self.state
         t = self.time_s
 

@@ -97,7 +97,7 @@ def test_tracker_warmup_and_missing_v1():
     tracker = ScoreTracker(PAPER, period_s=1.0, control_dt_s=0.25, warmup_s=1.0)
     feed(tracker, [0.25, 0.5, 0.75, 1.0, 0.75, 0.25, 0.5, 1.25])
     b = tracker.breakdown()
-    assert math.isnan(b["V1"]) and b["V2"] == 0.25
+    assert b["V1"] == 0.0 and b["V2"] == 0.25  # a missing V1 reads 0.0
     assert b["S_vmin"] == 0.0 and b["S_vmax"] == pytest.approx(12.5, rel=1e-12)
     floor = ScoreTracker(FLOOR, period_s=1.0, control_dt_s=0.25, warmup_s=1.0)
     feed(floor, [0.25, 0.5, 0.75, 1.0, 0.75, 0.25, 0.5, 1.25])
@@ -108,7 +108,7 @@ def test_tracker_missing_v2_when_never_forward():
     tracker = ScoreTracker(PAPER, period_s=1.0, control_dt_s=0.25, warmup_s=0.0)
     feed(tracker, [-0.25 * k for k in range(1, 9)])  # backward at 1 m/s all along
     b = tracker.breakdown()
-    assert b["V1"] == -1.0 and math.isnan(b["V2"])
+    assert b["V1"] == -1.0 and b["V2"] == 0.0  # a missing V2 reads 0.0
     assert b["S_vmax"] == 0.0 and b["S_vmin"] == pytest.approx(0.1, rel=1e-12)
 
 
