@@ -10,7 +10,7 @@ backwards or past the end on the ground; they are not part of the course's lengt
 
 Named courses (paper, Fig 3):
 
-- ``flat``: 5 m flat.
+- ``flat``: 6 m flat.
 - ``slope1`` (Fig 3a): flat 1.5 m, 15 deg for 1.5 m, flat 2.0 m.
 - ``slope2`` (Fig 3b): flat 1.5 m, 15 deg 1.0 m, -5 deg 1.0 m, 10 deg 1.0 m, flat 2.0 m.
 """
@@ -29,7 +29,7 @@ RUN_OFF_M = 1.5
 GOAL_ONTO_FINAL_M = 1.0
 
 COURSES: dict[str, tuple[tuple[float, float], ...]] = {
-    "flat": ((5.0, 0.0),),
+    "flat": ((6.0, 0.0),),
     "slope1": ((1.5, 0.0), (1.5, 15.0), (2.0, 0.0)),
     "slope2": ((1.5, 0.0), (1.0, 15.0), (1.0, -5.0), (1.0, 10.0), (2.0, 0.0)),
 }

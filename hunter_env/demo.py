@@ -1,0 +1,104 @@
+"""Run the paper's controller on a course and print a summary.
+
+    python -m hunter_env.demo --course slope1 --seconds 30 [--no-impedance]
+        [--no-position-control] [--no-variable-impedance] [--no-slope-recognition]
+        [--viewer] [--json]
+
+The run stops early when the robot falls, the simulation becomes unstable, or the robot has
+walked 1 m onto the final segment (``reached_end``). ``--json`` prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+
+from hunter_env.control.gait import ControlSwitches, GaitParams
+from hunter_env.simulation import HunterSim, SimConfig
+from hunter_env.terrain import COURSES
+
+
+def run(sim: HunterSim, seconds: float, viewer=None) -> dict:
+    """Step ``sim`` for up to ``seconds`` of simulated time; the summary dict of the demo."""
+    wall0 = time.perf_counter()
+    fell = False
+    n = int(round(seconds / sim.config.control_dt))
+    for _ in range(n):
+        sim.control_step()
+        if viewer is not None:
+            if not viewer.is_running():
+                break
+            viewer.sync()
+            time.sleep(max(0.0, sim.config.control_dt - 0.001))
+        if sim.unstable:
+            break
+        if sim.fell():
+            fell = True
+            break
+        if sim.reached_end():
+            break
+    wall = time.perf_counter() - wall0
+    score = sim.tracker.breakdown()
+    return {
+        "course": sim.course.name,
+        "mass_kg": round(sim.total_mass, 4),
+        "distance_m": round(sim.distance(), 4),
+        "reached_end": sim.reached_end(),
+        "fell": fell,
+        "max_roll_deg": round(score["R"], 3),
+        "max_pitch_deg": round(score["P"], 3),
+        "max_yaw_deg": round(score["Y"], 3),
+        "mean_speed_m_s": round(sim.distance() / max(sim.time, 1e-9), 4),
+        "no_slip_speed_m_s": round(sim.params.no_slip_speed_m_s, 4),
+        "S_t": round(score["S_t"], 4),
+        "sim_seconds": round(sim.time, 3),
+        "wall_seconds": round(wall, 3),
+        "warnings": sim.warning_count(),
+        "sim_unstable": sim.unstable,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m hunter_env.demo", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--course", default="slope1", choices=sorted(COURSES))
+    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--no-impedance", action="store_true")
+    ap.add_argument("--no-position-control", action="store_true")
+    ap.add_argument("--no-variable-impedance", action="store_true")
+    ap.add_argument("--no-slope-recognition", action="store_true")
+    ap.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer")
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    args = ap.parse_args(argv)
+    if not (math.isfinite(args.seconds) and args.seconds > 0):
+        ap.error(f"--seconds must be a positive number, got {args.seconds}")
+
+    switches = ControlSwitches(
+        impedance=not args.no_impedance,
+        position_control=not args.no_position_control,
+        variable_impedance=not args.no_variable_impedance,
+        slope_recognition=not args.no_slope_recognition,
+    )
+    sim = HunterSim(SimConfig(course=args.course, switches=switches), GaitParams())
+    if args.viewer:
+        import mujoco.viewer
+
+        with mujoco.viewer.launch_passive(sim.model, sim.data) as viewer:
+            summary = run(sim, args.seconds, viewer)
+    else:
+        summary = run(sim, args.seconds)
+
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        width = max(len(k) for k in summary)
+        for key, value in summary.items():
+            print(f"{key:<{width}}  {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
