@@ -46,9 +46,16 @@ ACTION_HIGH.setflags(write=False)
 PAPER_ACTION = (0.082, 0.080, 0.445, 0.134, 18.0, 3000.0)
 
 
-def default_action() -> np.ndarray:
+def paper_action() -> np.ndarray:
     """The paper's Sec III.E gait (:data:`PAPER_ACTION`) clipped into the action box."""
     return np.clip(np.array(PAPER_ACTION, dtype=np.float64), ACTION_LOW, ACTION_HIGH)
+
+
+def default_action() -> np.ndarray:
+    """The controller's default gait (:class:`GaitParams` defaults: the paper's Sec III.E values
+    except h_f = 0.030 m, README "Deviations"), as an action."""
+    defaults = GaitParams()
+    return np.array([getattr(defaults, n) for n in ACTION_NAMES], dtype=np.float64)
 
 
 # -- observation ----------------------------------------------------------------------------
@@ -184,7 +191,8 @@ class HunterEnv(gym.Env):
     paper's own Sec III.E gait (h_f = 0.080 m) is an action. The damping is critical,
     B = 2 sqrt(M K), unless ``damping_n_s_per_m`` fixes it. Out-of-bounds actions are clipped
     to the box; a NaN or infinite component raises ValueError naming it. ``default_action()``
-    is the paper's gait: 0.082, 0.080, 0.445, 0.134, 18, 3000.
+    is the controller's default gait: 0.082, 0.030, 0.445, 0.134, 18, 3000; ``paper_action()``
+    the paper's Sec III.E gait: 0.082, 0.080, 0.445, 0.134, 18, 3000.
 
     ## Observation Space
 

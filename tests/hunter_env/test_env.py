@@ -35,6 +35,7 @@ from hunter_env.env import (
     SCORE_KEYS,
     HunterEnv,
     default_action,
+    paper_action,
 )
 
 IDS = {"HunterSlope-v0": "slope1", "HunterCourse-v0": "slope2", "HunterFlat-v0": "flat"}
@@ -122,8 +123,9 @@ def test_action_space_is_the_documented_box():
                         ("stiffness_n_per_m", 3000.0)):
         i = ACTION_NAMES.index(name)
         assert ACTION_LOW[i] < 0.6 * value and ACTION_HIGH[i] > 1.4 * value
-    np.testing.assert_array_equal(default_action(), [0.082, 0.080, 0.445, 0.134, 18.0, 3000.0])
-    assert default_action() in box
+    np.testing.assert_array_equal(default_action(), [0.082, 0.030, 0.445, 0.134, 18.0, 3000.0])
+    np.testing.assert_array_equal(paper_action(), [0.082, 0.080, 0.445, 0.134, 18.0, 3000.0])
+    assert default_action() in box and paper_action() in box
     with pytest.raises(ValueError):
         ACTION_LOW[0] = 0.0  # the module constants are read-only
 
