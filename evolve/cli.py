@@ -2,7 +2,7 @@
 
     evolve run CONFIG [--workers N] [--seed S] [--out DIR] [--set key.path=value ...]
     evolve resume RUN_DIR [--workers N] [--force]
-    evolve replay RUN_DIR|best.json [--course NAME] [--video FILE] [--viewer]
+    evolve replay RUN_DIR|best.json [--course NAME] [--video FILE [--fps N]] [--viewer]
     evolve show RUN_DIR
 
 Exit codes: 0 success; 2 bad input (config, arguments, run directory); 1 an unexpected error;
@@ -118,7 +118,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
                           "replay")
     outcome = replay(best, Path(args.out) if args.out else folder, course=args.course,
                      video=Path(args.video) if args.video else None, viewer=args.viewer,
-                     max_episode_steps=args.max_episode_steps)
+                     max_episode_steps=args.max_episode_steps, fps=args.fps)
     res = outcome.result
     where = args.course or kwargs.get("course") or best["env"]["id"]
     print(f"replay of {best.get('run', '?')} best on {where}: {best['fitness_key']} = "
@@ -199,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("path", help="a run directory or a best.json")
     p.add_argument("--course", help="another course (e.g. flat, slope1, slope2)")
     p.add_argument("--video", metavar="FILE", help="also write a video (.mp4 or .gif)")
+    p.add_argument("--fps", type=_positive_int, default=25,
+                   help="video frames per simulated second (default 25)")
     p.add_argument("--viewer", action="store_true", help="watch it in the MuJoCo viewer")
     p.add_argument("--max-episode-steps", type=_positive_int,
                    help="episode length in env steps (default: the run's)")

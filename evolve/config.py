@@ -16,7 +16,9 @@ allowed, all gathered into one :class:`ConfigError` (the CLI prints it and exits
 
 from __future__ import annotations
 
+import difflib
 import hashlib
+import io
 import json
 import math
 import re
@@ -127,8 +129,10 @@ _Yaml12Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _c
 
 def load_yaml(text: str, source: str = "config") -> Any:
     """Parse YAML text with the YAML 1.2 core schema; ConfigError on a syntax error."""
+    stream = io.StringIO(text)
+    stream.name = source  # PyYAML names the file in its error marks
     try:
-        return yaml.load(text, Loader=_Yaml12Loader)  # noqa: S506 - a SafeLoader subclass
+        return yaml.load(stream, Loader=_Yaml12Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise ConfigError([f"not valid YAML: {exc}"], source) from None
 
@@ -336,17 +340,24 @@ def _pydantic_issues(exc: ValidationError) -> list[ConfigIssue]:
         kind = err["type"]
         if kind == "extra_forbidden":
             allowed = _allowed_keys(loc[:-1])
-            msg = "unknown key" + (f"; allowed keys: {', '.join(allowed)}" if allowed else "")
+            msg = "unknown key" + did_you_mean(str(loc[-1]), allowed or ()) + (
+                f"; allowed keys: {', '.join(allowed)}" if allowed else "")
         elif kind == "missing":
             msg = "required key is missing"
         else:
             msg = err["msg"]
             if msg.startswith("Value error, "):
                 msg = msg[len("Value error, "):]
-            if "input" in err and kind not in ("model_type", "dict_type"):
+            if "input" in err and not isinstance(err["input"], (dict, list)):
                 msg += f" (got {err['input']!r})"
         issues.append(ConfigIssue(path, msg))
     return issues
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """" (did you mean 'x'?)" for a close match among ``choices``, else ""."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.75)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _validated_part(model: type[BaseModel], raw: Any) -> BaseModel | None:
@@ -385,8 +396,8 @@ def check_against_env(raw: Mapping, probe: bool = False) -> list[ConfigIssue]:
     fixed = raw.get("fixed") if isinstance(raw.get("fixed"), Mapping) else {}
     for name, spec in genes.items():
         if name not in bounds:
-            issues.append(ConfigIssue(f"genes.{name}", f"not an action component of {env.id}; "
-                                                       f"allowed: {allowed}"))
+            issues.append(ConfigIssue(f"genes.{name}", f"not an action component of {env.id}"
+                                      f"{did_you_mean(name, names)}; allowed: {allowed}"))
             continue
         gene = _validated_part(GeneBounds, spec)
         if gene is not None:
@@ -394,8 +405,8 @@ def check_against_env(raw: Mapping, probe: bool = False) -> list[ConfigIssue]:
             in_bounds(f"genes.{name}.high", name, gene.high, "high")
     for name, value in fixed.items():
         if name not in bounds:
-            issues.append(ConfigIssue(f"fixed.{name}", f"not an action component of {env.id}; "
-                                                       f"allowed: {allowed}"))
+            issues.append(ConfigIssue(f"fixed.{name}", f"not an action component of {env.id}"
+                                      f"{did_you_mean(name, names)}; allowed: {allowed}"))
             continue
         if name in genes:
             issues.append(ConfigIssue(f"fixed.{name}", "is also a gene; an action component is "
@@ -416,7 +427,8 @@ def check_against_env(raw: Mapping, probe: bool = False) -> list[ConfigIssue]:
     if accepted is not None:
         for key in env.kwargs:
             if key not in accepted:
-                issues.append(ConfigIssue(f"env.kwargs.{key}", f"not an argument of {env.id}; "
+                issues.append(ConfigIssue(f"env.kwargs.{key}", f"not an argument of {env.id}"
+                                          f"{did_you_mean(key, accepted)}; "
                                           f"allowed: {', '.join(sorted(accepted))}"))
     if probe and not any(i.path.startswith("env.") for i in issues):
         # catches bad kwarg values (and names, for an env taking **kwargs) before any worker

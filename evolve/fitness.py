@@ -76,11 +76,14 @@ def env_info(env_id: str) -> EnvInfo:
     name, problem = _import_for(env_id)
     spec = gym.registry.get(name)
     if spec is None:
+        from evolve.config import did_you_mean
+
         known = sorted(k for k in gym.registry if k.startswith("Hunter"))
         hint = f"registered Hunter envs: {', '.join(known)}" if known else (
             "no Hunter env is registered" + (f" (import hunter_env failed: {problem})"
                                              if problem else ""))
-        raise EnvLookupError(f"unknown env id {env_id!r}; {hint}; "
+        raise EnvLookupError(f"unknown env id {env_id!r}{did_you_mean(name, gym.registry)}; "
+                             f"{hint}; "
                              "or give 'module:EnvId' for an env registered by another module")
     entry = spec.entry_point
     try:

@@ -187,8 +187,8 @@ def list_checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
 
 
 def load_checkpoint(path: Path) -> dict:
-    # the creator classes must exist before individuals unpickle: importing toolbox makes them
-    assert toolbox.Gait is not None
+    # individuals unpickle into deap.creator classes; this module imported evolve.toolbox, which
+    # creates them (DEAP >= 1.4 would also re-create them from the pickle)
     with open(path, "rb") as fh:
         payload = pickle.load(fh)  # noqa: S301 - our own checkpoint, from the user's run dir
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:

@@ -1,7 +1,8 @@
 """The DEAP pieces: creator classes, the toolbox under DEAP's fixed names, the statistics.
 
-The creator classes are created once, at import, at module level, so that individuals pickle (in
-checkpoints) and unpickle in any process that imports this module. The toolbox holds only
+The creator classes are created once, at import, at module level. (DEAP 1.4 pickles a creator
+class by value and re-creates ``creator.Gait`` when a checkpoint is loaded, so code refers to
+``creator.Gait`` at the time of use, never to an alias taken at import.) The toolbox holds only
 module-level functions and ``functools.partial``-style registrations, no lambdas.
 
 Toolbox names (DEAP's conventions, as in ``deap.algorithms``):
@@ -32,8 +33,6 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore", RuntimeWarning)  # re-created on module reload
     creator.create("GaitFitness", base.Fitness, weights=(1.0,))
     creator.create("Gait", list, fitness=creator.GaitFitness)
-
-Gait = creator.Gait
 
 
 def build_toolbox(space: GeneSpace, ga, spec: fitness.EvalSpec, map_fn: Callable = map,
