@@ -1,0 +1,86 @@
+"""A cheap stand-in for HunterEnv in evolve's tests (registered as ``FakeHunter-v0``; reach it as
+``"evolve_fake_env:FakeHunter-v0"`` from any process with this folder on the path).
+
+Same action layout as ``hunter_env.env`` (names, bounds) and the same info keys, an analytic score
+with a known optimum, and fault injection: ``unstable_above`` / ``raise_above`` /
+``crash_above`` map an action component to a threshold above which a step reports
+``sim_unstable``, raises, or kills its process; ``step_sleep_s`` makes episodes slow; ``noise``
+adds a reset-seed-dependent offset to S_theta (so a test can see which reset seed was used).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+ACTION_NAMES = ("stride_m", "foot_height_m", "initial_position_m", "bending_m", "mass_kg",
+                "stiffness_n_per_m")
+ACTION_LOW = np.array([0.065, 0.030, 0.440, 0.110, 5.0, 1500.0])
+ACTION_HIGH = np.array([0.085, 0.080, 0.450, 0.140, 40.0, 4500.0])
+#: where S_theta peaks (at 100 + the reset offset)
+OPTIMUM = np.array([0.080, 0.050, 0.445, 0.130, 18.43, 2857.54])
+ENV_ID = "FakeHunter-v0"
+QUALIFIED_ID = f"evolve_fake_env:{ENV_ID}"
+
+
+def fake_score(action, offset: float = 0.0) -> dict[str, float]:
+    """The fake Eq (4): S_theta = 100 / (1 + 10 |x - x*|^2) + offset on the normalised action,
+    S_vmax = 10 x_stride, S_vmin = 0."""
+    x = (np.asarray(action, dtype=float) - ACTION_LOW) / (ACTION_HIGH - ACTION_LOW)
+    o = (OPTIMUM - ACTION_LOW) / (ACTION_HIGH - ACTION_LOW)
+    s_theta = 100.0 / (1.0 + 10.0 * float(np.sum((x - o) ** 2))) + offset
+    s_vmax = 10.0 * float(x[0])
+    return {"S_theta": s_theta, "S_vmin": 0.0, "S_vmax": s_vmax, "S_t": s_theta + s_vmax}
+
+
+class FakeHunterEnv(gym.Env):
+    metadata = {"render_modes": []}
+    #: envs built in this process so far
+    instances = 0
+
+    def __init__(self, course: str = "slope1", *, noise: float = 0.0,
+                 unstable_above: dict | None = None, raise_above: dict | None = None,
+                 crash_above: dict | None = None, step_sleep_s: float = 0.0,
+                 render_mode: str | None = None) -> None:
+        if course not in ("flat", "slope1", "slope2"):
+            raise ValueError(f"FakeHunterEnv argument course: unknown course {course!r}")
+        if step_sleep_s < 0:
+            raise ValueError("FakeHunterEnv argument step_sleep_s must be >= 0")
+        FakeHunterEnv.instances += 1
+        self.instance = FakeHunterEnv.instances
+        self.noise = noise
+        self.faults = {"unstable": unstable_above or {}, "raise": raise_above or {},
+                       "crash": crash_above or {}}
+        self.step_sleep_s = step_sleep_s
+        self.action_space = spaces.Box(ACTION_LOW.copy(), ACTION_HIGH.copy(), dtype=np.float64)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (1,), dtype=np.float64)
+        self.offset = 0.0
+
+    def _triggered(self, kind: str, action: np.ndarray) -> bool:
+        return any(action[ACTION_NAMES.index(name)] > threshold
+                   for name, threshold in self.faults[kind].items())
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.offset = self.noise * float(self.np_random.normal())
+        return np.zeros(1), {}
+
+    def step(self, action):
+        a = np.clip(np.asarray(action, dtype=np.float64), ACTION_LOW, ACTION_HIGH)
+        if self.step_sleep_s:
+            time.sleep(self.step_sleep_s)
+        if self._triggered("crash", a):
+            os._exit(17)
+        if self._triggered("raise", a):
+            raise RuntimeError("injected fault")
+        info = {**fake_score(a, self.offset), "env_instance": self.instance, "stage": "flat",
+                "sim_unstable": self._triggered("unstable", a)}
+        return np.zeros(1), 0.0, bool(info["sim_unstable"]), False, info
+
+
+if ENV_ID not in gym.registry:
+    gym.register(ENV_ID, entry_point="evolve_fake_env:FakeHunterEnv", max_episode_steps=2)

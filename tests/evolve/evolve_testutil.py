@@ -1,0 +1,92 @@
+"""Helpers for evolve's tests: the fake env, config files, running the `evolve` command.
+
+(A uniquely named module rather than conftest.py, so that `import` finds it whatever other test
+folders hold.)"""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))  # evolve_fake_env, here and in spawned workers
+
+import evolve_fake_env  # noqa: E402  (registers FakeHunter-v0)
+
+#: a small valid config on the fake env
+FAKE_CONFIG = {
+    "name": "fake",
+    "env": {"id": evolve_fake_env.QUALIFIED_ID, "kwargs": {}},
+    "genes": {
+        "stride_m": {"low": 0.065, "high": 0.085},
+        "foot_height_m": {"low": 0.03, "high": 0.06},
+        "initial_position_m": {"low": 0.44, "high": 0.45},
+        "bending_m": {"low": 0.11, "high": 0.14},
+    },
+    "fixed": {"mass_kg": 18.0, "stiffness_n_per_m": 3000.0},
+    "fitness": "S_t",
+    "ga": {"generations": 4, "population": 8, "crossover_prob": 0.9, "mutation_prob": 0.3,
+           "tournament_size": 2, "elitism": 1, "hall_of_fame": 3},
+    "seed": 3,
+    "workers": 2,
+}
+
+
+def fake_config(**changes) -> dict:
+    """FAKE_CONFIG with top-level keys replaced and nested ones merged (one level)."""
+    out = copy.deepcopy(FAKE_CONFIG)
+    for key, value in changes.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key].update(value)
+        else:
+            out[key] = value
+    return out
+
+
+def write_config(path: Path, data: dict) -> Path:
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def evolve_command() -> list[str]:
+    """The installed console script, as a user runs it."""
+    script = Path(sys.executable).parent / "evolve"
+    if not script.exists():
+        found = shutil.which("evolve")
+        if found is None:
+            pytest.skip("the evolve console script is not installed (pip install -e .)")
+        script = Path(found)
+    return [str(script)]
+
+
+def subprocess_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(HERE), env.get("PYTHONPATH")]))
+    env.setdefault("MUJOCO_GL", "egl")
+    return env
+
+
+def run_evolve(*args: str, timeout: float = 120, cwd: Path = REPO) -> subprocess.CompletedProcess:
+    return subprocess.run(evolve_command() + [str(a) for a in args], cwd=cwd, env=subprocess_env(),
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def real_env_available() -> bool:
+    try:
+        import hunter_env.env  # noqa: F401
+    except Exception:  # noqa: BLE001
+        return False
+    return True
+
+
+requires_real_env = pytest.mark.skipif(not real_env_available(),
+                                       reason="hunter_env.env does not import yet")

@@ -1,0 +1,263 @@
+"""`evolve` end to end, started the way a user starts it (the console script, in a subprocess), on
+the real HunterSlope-v0 with configs/smoke.yaml: every output written; the same results with 1 or
+2 workers, under fork or spawn, after a SIGKILLed worker, after a SIGKILLed run and `evolve
+resume`; replay reproduces the best fitness; show, --help, exit codes."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from evolve_testutil import (
+    REPO,
+    evolve_command,
+    fake_config,
+    requires_real_env,
+    run_evolve,
+    subprocess_env,
+    write_config,
+)
+
+from evolve import run
+
+pytestmark = requires_real_env
+
+SMOKE = REPO / "configs" / "smoke.yaml"
+#: a 4-generation smoke run with 8-cycle episodes: long enough to interrupt
+LONGER = ("--set", "ga.generations=4", "--set", "env.max_episode_steps=8")
+
+
+def results_of(run_dir: Path) -> dict:
+    """What must be identical between equivalent runs: logbook without the wall-clock columns,
+    hall of fame, best, and the last checkpoint's population and random state."""
+    with open(run_dir / "logbook.csv", newline="") as fh:
+        rows = [{k: v for k, v in r.items() if k not in run.TIMING_COLUMNS}
+                for r in csv.DictReader(fh)]
+    last = run.list_checkpoints(run_dir)[-1][1]
+    state = run.load_checkpoint(last)["state"]
+    return {
+        "logbook": rows,
+        "hall_of_fame": json.loads((run_dir / "hall_of_fame.json").read_text()),
+        "best": json.loads((run_dir / "best.json").read_text()),
+        "population": [(list(i), i.fitness.values) for i in state.population],
+        "random_state": state.random_state,
+    }
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("smoke") / "run"
+    proc = run_evolve("run", SMOKE, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    (out / "stdout.txt").write_text(proc.stdout)
+    return out
+
+
+@pytest.fixture(scope="module")
+def longer_run(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("longer") / "run"
+    proc = run_evolve("run", SMOKE, "--out", out, *LONGER)
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def test_smoke_run_writes_every_output(smoke_run):
+    out = smoke_run
+    for name in ("config.yaml", "versions.json", "logbook.csv", "hall_of_fame.json",
+                 "best.json", "fitness.png", "run.log", "checkpoints/gen-0001.pkl",
+                 "checkpoints/gen-0002.pkl"):
+        assert (out / name).is_file(), name
+    stdout = (out / "stdout.txt").read_text()
+    progress = [line for line in stdout.splitlines() if line.startswith("gen ")]
+    assert [line.split()[1] for line in progress] == ["1/2", "2/2"]
+    assert all("evals/s" in line and "left ~" in line for line in progress)
+    rows = list(csv.DictReader((out / "logbook.csv").open()))
+    assert [int(r["gen"]) for r in rows] == [1, 2] and int(rows[0]["evals"]) == 4
+    assert all(float(r["wall_s"]) > 0 for r in rows)
+    best = json.loads((out / "best.json").read_text())
+    assert best["fitness"] == pytest.approx(float(rows[-1]["max"]), rel=1e-12)
+    assert best["score"]["S_t"] == pytest.approx(best["fitness"], rel=1e-12)
+    assert best["score"]["S_t"] == pytest.approx(
+        best["score"]["S_theta"] + best["score"]["S_vmin"] + best["score"]["S_vmax"], rel=1e-12)
+    assert best["action"]["mass_kg"] == 18.0 and best["action"]["stiffness_n_per_m"] == 3000.0
+    assert 0.065 <= best["genes"]["stride_m"] <= 0.085
+    versions = json.loads((out / "versions.json").read_text())
+    from importlib.metadata import version
+
+    for package in ("mujoco", "gymnasium", "deap", "numpy", "hunter"):
+        assert versions[package] == version(package)
+    assert (out / "fitness.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_same_results_with_one_worker_and_under_spawn(smoke_run, tmp_path):
+    expected = results_of(smoke_run)
+    one = tmp_path / "one"
+    proc = run_evolve("run", SMOKE, "--out", one, "--workers", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert results_of(one) == expected
+    spawn = tmp_path / "spawn"
+    proc = run_evolve("run", SMOKE, "--out", spawn, "--set", "start_method=spawn")
+    assert proc.returncode == 0, proc.stderr
+    assert "start_method: spawn" in (spawn / "config.yaml").read_text()
+    assert results_of(spawn) == expected
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+                cmdline = (entry / "cmdline").read_bytes()
+            except OSError:
+                continue
+            ppid = int(stat.rsplit(")", 1)[1].split()[1])
+            if ppid == pid and b"resource_tracker" not in cmdline:
+                kids.append(int(entry.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def test_a_worker_killed_mid_generation_does_not_hang_or_change_the_run(longer_run, tmp_path):
+    out = tmp_path / "killed-worker"
+    proc = subprocess.Popen(evolve_command() + ["run", str(SMOKE), "--out", str(out), *LONGER],
+                            cwd=REPO, env=subprocess_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    killed: list[int] = []
+
+    def watch() -> None:
+        for line in proc.stdout:
+            if line.startswith("gen 1/4") and not killed:
+                time.sleep(0.15)  # generation 2's evaluations are in flight
+                workers = _children(proc.pid)
+                if workers:
+                    os.kill(workers[0], signal.SIGKILL)
+                    killed.append(workers[0])
+
+    reader = threading.Thread(target=watch, daemon=True)
+    reader.start()
+    try:
+        rc = proc.wait(timeout=120)
+    finally:
+        proc.kill()
+    reader.join(5)
+    stderr = proc.stderr.read()
+    assert killed, "no worker process found to kill"
+    assert rc == 0, stderr
+    assert "a worker process died; restarting the pool and re-running" in stderr
+    assert results_of(out) == results_of(longer_run)
+
+
+def test_a_killed_run_resumes_to_the_uninterrupted_result(longer_run, tmp_path):
+    out = tmp_path / "killed-run"
+    proc = subprocess.Popen(evolve_command() + ["run", str(SMOKE), "--out", str(out), *LONGER],
+                            cwd=REPO, env=subprocess_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (out / "checkpoints" / "gen-0002.pkl").exists():
+            assert proc.poll() is None, "the run ended before it could be interrupted"
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+        workers = _children(proc.pid)
+        os.kill(proc.pid, signal.SIGKILL)  # the main process only: its workers must follow
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert workers and not any(_alive(w) for w in workers), "orphaned workers"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    done = [n for n, _ in run.list_checkpoints(out)]
+    assert done[-1] in (2, 3)  # killed during generation 3 or 4
+    resumed = run_evolve("resume", out)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"resuming {out} after generation {done[-1]}/4" in resumed.stdout
+    ran = [line.split()[1] for line in resumed.stdout.splitlines() if line.startswith("gen ")]
+    assert ran == [f"{g}/4" for g in range(done[-1] + 1, 5)]  # none twice
+    assert results_of(out) == results_of(longer_run)
+
+
+def test_resume_refuses_an_edited_config(smoke_run, tmp_path):
+    import shutil
+
+    copy = tmp_path / "edited"
+    shutil.copytree(smoke_run, copy)
+    cfg = copy / "config.yaml"
+    cfg.write_text(cfg.read_text().replace("crossover_prob: 0.9", "crossover_prob: 0.8"))
+    proc = run_evolve("resume", copy)
+    assert proc.returncode == 2
+    assert "was written by another config" in proc.stderr
+
+
+def test_replay_reproduces_the_best_fitness_and_plots(smoke_run, tmp_path):
+    best = json.loads((smoke_run / "best.json").read_text())
+    proc = run_evolve("replay", smoke_run, "--out", tmp_path / "plots")
+    assert proc.returncode == 0, proc.stderr
+    assert f"S_t = {best['fitness']:.6g} (ok)" in proc.stdout
+    assert "identical" in proc.stdout
+    assert "3 env steps, 240 control steps" in proc.stdout  # 3 cycles of 0.8 s at 100 Hz
+    for name in ("body_angles.png", "foot_trajectory.png"):
+        assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
+    video = tmp_path / "best.mp4"
+    proc = run_evolve("replay", smoke_run / "best.json", "--course", "flat", "--video", video,
+                      "--out", tmp_path, "--max-episode-steps", "2", "--fps", "2")
+    if proc.returncode != 0 and ("gl" in proc.stderr.lower() or "egl" in proc.stderr.lower()):
+        pytest.skip(f"no OpenGL for rendering here: {proc.stderr.splitlines()[-1]}")
+    assert proc.returncode == 0, proc.stderr
+    assert "on flat" in proc.stdout and "2 env steps" in proc.stdout
+    assert (tmp_path / "body_angles-flat.png").is_file()
+    assert video.stat().st_size > 1000
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(video)
+    assert len(frames) == 4 and frames[0].shape == (480, 640, 3)  # 1.6 s at 2 frames/s
+    bad = run_evolve("replay", smoke_run, "--course", "moon")
+    assert bad.returncode == 2 and "unknown course 'moon'" in bad.stderr
+
+
+def test_show_prints_the_summary(smoke_run):
+    proc = run_evolve("show", smoke_run)
+    assert proc.returncode == 0, proc.stderr
+    best = json.loads((smoke_run / "best.json").read_text())
+    assert "2/2 generations, complete" in proc.stdout
+    assert f"best: S_t = {best['fitness']:.6g}" in proc.stdout
+    assert "best_stride_m" in proc.stdout and "stiffness_n_per_m" in proc.stdout
+    assert run_evolve("show", smoke_run / "nothing").returncode == 2
+
+
+def test_help_for_each_command():
+    expected = {(): "continue an interrupted run", ("run",): "--set KEY.PATH=VALUE",
+                ("resume",): "--force", ("replay",): "--video FILE", ("show",): "run_dir"}
+    for args, text in expected.items():
+        proc = run_evolve(*args, "--help")
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.startswith("usage: evolve") and text in proc.stdout
+    assert run_evolve().returncode == 2  # no command
+
+
+def test_an_env_that_always_raises_exits_1(tmp_path):
+    path = write_config(tmp_path / "raise.yaml", fake_config(
+        env={"kwargs": {"raise_above": {"stride_m": 0.0}}}, ga={"generations": 2}))
+    proc = run_evolve("run", path, "--out", tmp_path / "out")
+    assert proc.returncode == 1
+    assert "every evaluation raised, e.g. RuntimeError: injected fault" in proc.stderr

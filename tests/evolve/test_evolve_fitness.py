@@ -1,0 +1,124 @@
+"""One evaluation: the fitness is the info key; failures give the failure fitness and a reason;
+the same genes give the same result in any order; a process builds its env once."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import evolve_fake_env as fake
+import numpy as np
+import pytest
+from evolve_testutil import fake_config, requires_real_env
+
+from evolve import fitness
+from evolve.config import validate_config
+from evolve.fitness import EvalSpec, env_info, evaluate
+
+GENES = [0.075, 0.045, 0.445, 0.125]
+
+
+def spec_for(**changes) -> EvalSpec:
+    return EvalSpec.from_config(validate_config(fake_config(**changes)))
+
+
+def test_fitness_is_the_info_key_at_the_end_of_the_episode():
+    for key in ("S_t", "S_theta", "S_vmax"):
+        spec = spec_for(fitness=key)
+        result = evaluate(spec, GENES)
+        expected = fake.fake_score(spec.space.action(GENES))
+        assert result.ok and result.fitness == pytest.approx(expected[key], rel=1e-12)
+        assert result.steps == 2  # the fake env's registered time limit
+        assert result.score["S_t"] == pytest.approx(expected["S_t"], rel=1e-12)
+        assert result.score["stage"] == "flat" and result.score["sim_unstable"] is False
+
+
+def test_max_episode_steps_is_passed_to_gym_make():
+    spec = spec_for(env={"max_episode_steps": 5})
+    assert evaluate(spec, GENES).steps == 5
+
+
+def test_unstable_episode_gets_the_failure_fitness_and_a_reason():
+    spec = spec_for(env={"kwargs": {"unstable_above": {"stride_m": 0.07}}}, failure_fitness=-3.0)
+    bad = evaluate(spec, [0.08, 0.045, 0.445, 0.125])
+    assert (bad.fitness, bad.status, bad.steps) == (-3.0, "unstable", 1)
+    assert "sim_unstable" in bad.reason
+    good = evaluate(spec, [0.068, 0.045, 0.445, 0.125])
+    assert good.ok and good.fitness > 0
+
+
+def test_an_exception_gets_the_failure_fitness_and_the_env_is_rebuilt():
+    spec = spec_for(env={"kwargs": {"raise_above": {"foot_height_m": 0.05}}})
+    before = fitness._WORKER.builds
+    bad = evaluate(spec, [0.075, 0.055, 0.445, 0.125])
+    assert (bad.fitness, bad.status) == (-1.0, "error")
+    assert bad.reason == "RuntimeError: injected fault"
+    good = evaluate(spec, GENES)
+    assert good.ok
+    # built for this spec, thrown away after the exception, built again for the next one
+    assert fitness._WORKER.builds == before + 2
+
+
+def test_nonfinite_fitness_is_a_failure():
+    class NanEnv:
+        action_space = type("S", (), {"dtype": np.float64})()
+
+        def reset(self, seed=None):
+            return None, {}
+
+        def step(self, action):
+            return None, 0.0, True, False, {"S_t": math.nan}
+
+    res = fitness.run_episode(NanEnv(), np.zeros(6), 0, "S_t", -1.0)
+    assert (res.fitness, res.status) == (-1.0, "nonfinite")
+
+
+def test_same_genes_same_fitness_in_any_order_and_reset_seed_is_the_runs():
+    spec = spec_for(env={"kwargs": {"noise": 1.0}})
+    genes = [[0.07, 0.04, 0.441, 0.12], GENES, [0.084, 0.059, 0.449, 0.139]]
+    forward = [evaluate(spec, g).fitness for g in genes]
+    backward = [evaluate(spec, g).fitness for g in reversed(genes)][::-1]
+    assert forward == backward
+    other_seed = replace(spec, reset_seed=spec.reset_seed + 1)
+    assert evaluate(other_seed, GENES).fitness != forward[1]  # the noise follows the reset seed
+    assert spec_for(seed=3).reset_seed == spec.reset_seed != spec_for(seed=4).reset_seed
+
+
+def test_a_process_builds_its_env_once_per_spec():
+    spec = spec_for(env={"kwargs": {"noise": 0.5}})
+    evaluate(spec, GENES)
+    builds = fitness._WORKER.builds
+    for _ in range(5):
+        evaluate(spec, GENES)
+    assert fitness._WORKER.builds == builds
+    evaluate(spec_for(env={"kwargs": {"noise": 0.25}}), GENES)
+    assert fitness._WORKER.builds == builds + 1
+
+
+def test_env_info_reads_the_action_layout_without_building():
+    before = fake.FakeHunterEnv.instances
+    info = env_info(fake.QUALIFIED_ID)
+    assert fake.FakeHunterEnv.instances == before
+    assert info.action_names == fake.ACTION_NAMES
+    assert info.low == tuple(fake.ACTION_LOW) and info.high == tuple(fake.ACTION_HIGH)
+    assert "noise" in info.kwarg_names and info.max_episode_steps == 2
+
+
+@requires_real_env
+def test_real_env_layout_and_a_deterministic_episode():
+    import hunter_env.env as henv
+
+    info = env_info("HunterSlope-v0")
+    assert info.action_names == henv.ACTION_NAMES
+    assert info.low == tuple(henv.ACTION_LOW) and info.high == tuple(henv.ACTION_HIGH)
+    config = validate_config(fake_config(env={"id": "HunterSlope-v0", "max_episode_steps": 2,
+                                              "kwargs": {}}))
+    spec = EvalSpec.from_config(config)
+    a = evaluate(spec, GENES)
+    b = evaluate(spec, [0.07, 0.05, 0.442, 0.13])
+    c = evaluate(spec, GENES)
+    assert b.ok and b.fitness != a.fitness
+    assert a.ok and a.steps == 2 and a.fitness > 0
+    assert a.fitness == c.fitness and a.score == c.score  # same genes, after another individual
+    assert a.fitness == pytest.approx(a.score["S_theta"] + a.score["S_vmin"] + a.score["S_vmax"],
+                                      rel=1e-12)

@@ -1,0 +1,182 @@
+"""The GA run, in process on the fake env: same results whatever the workers, resume identical to
+an uninterrupted run, checkpoints, refusals, failed individuals, the files written."""
+
+from __future__ import annotations
+
+import csv
+import json
+import pickle
+
+import pytest
+from evolve_testutil import fake_config
+
+from evolve import run
+from evolve.config import ConfigError, validate_config
+from evolve.run import TIMING_COLUMNS, RunError
+
+
+def snapshot(state) -> dict:
+    """Everything of a finished run that must be reproducible (not the wall-clock columns)."""
+    return {
+        "generation": state.generation,
+        "population": [(list(i), i.fitness.values, i.generation) for i in state.population],
+        "hall_of_fame": [(list(i), i.fitness.values) for i in state.hall_of_fame],
+        "logbook": [{k: v for k, v in row.items() if k not in TIMING_COLUMNS}
+                    for row in state.logbook],
+        "random_state": state.random_state,
+        "evaluations": state.evaluations,
+    }
+
+
+def start(tmp_path, name: str, lines: list | None = None, stop_after=None, **changes):
+    config = validate_config(fake_config(**changes))
+    run_dir = tmp_path / name
+    run_dir.mkdir()
+    sink = lines.append if lines is not None else (lambda line: None)
+    state = run.start(config, run_dir, stop_after=stop_after, progress=sink)
+    return state, run_dir
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted 4-generation run with 2 workers (noise: the reset seed matters)."""
+    lines: list[str] = []
+    state, run_dir = start(tmp_path_factory.mktemp("ref"), "ref", lines,
+                           env={"kwargs": {"noise": 0.5}})
+    return state, run_dir, lines
+
+
+def test_one_and_two_workers_give_identical_runs(tmp_path, reference):
+    state2, _, _ = reference
+    state1, _ = start(tmp_path, "one", workers=1, env={"kwargs": {"noise": 0.5}})
+    assert snapshot(state1) == snapshot(state2)
+
+
+def test_resume_after_generation_k_equals_the_uninterrupted_run(tmp_path, reference):
+    full, _, _ = reference
+    for k in (1, 2, 3):
+        part, run_dir = start(tmp_path, f"cut{k}", stop_after=k, env={"kwargs": {"noise": 0.5}})
+        assert part.generation == k
+        assert [n for n, _ in run.list_checkpoints(run_dir)] == list(range(1, k + 1))
+        lines: list[str] = []
+        resumed = run.resume(run_dir, progress=lines.append)
+        assert lines[0] == f"resuming {run_dir} after generation {k}/4"
+        # no generation run twice: one progress line per remaining generation
+        assert [line.split()[1] for line in lines[1:]] == [f"{g}/4" for g in range(k + 1, 5)]
+        assert snapshot(resumed) == snapshot(full)
+        assert [row["gen"] for row in resumed.logbook] == [1, 2, 3, 4]
+
+
+def test_checkpoint_holds_the_state_after_its_generation(reference):
+    state, run_dir, _ = reference
+    payload = run.load_checkpoint(run.checkpoint_path(run_dir, 4))
+    assert payload["fingerprint"] == validate_config(
+        fake_config(env={"kwargs": {"noise": 0.5}})).fingerprint()
+    assert snapshot(payload["state"]) == snapshot(state)
+    two = run.load_checkpoint(run.checkpoint_path(run_dir, 2))["state"]
+    assert two.generation == 2 and len(two.logbook) == 2
+    assert not list(run_dir.rglob("*.tmp"))  # atomic writes leave no temporary files
+
+
+def test_files_of_a_run(reference):
+    state, run_dir, lines = reference
+    names = {p.name for p in run_dir.iterdir()}
+    assert {"config.yaml", "versions.json", "logbook.csv", "hall_of_fame.json", "best.json",
+            "fitness.png", "run.log", "checkpoints"} <= names
+    rows = list(csv.DictReader((run_dir / "logbook.csv").open()))
+    assert [int(r["gen"]) for r in rows] == [1, 2, 3, 4]
+    assert int(rows[0]["evals"]) == 8  # the whole initial population
+    assert sum(int(r["evals"]) for r in rows) == state.evaluations
+    assert all(0 < int(r["evals"]) <= 7 for r in rows[1:])  # elitism 1: at most 7 new
+    maxima = [float(r["max"]) for r in rows]
+    assert maxima == sorted(maxima)  # elitism: the best never gets worse
+    best = json.loads((run_dir / "best.json").read_text())
+    assert best["fitness"] == pytest.approx(maxima[-1], rel=1e-12)
+    assert best["fitness"] == state.hall_of_fame[0].fitness.values[0]
+    assert list(best["action"]) == ["stride_m", "foot_height_m", "initial_position_m",
+                                    "bending_m", "mass_kg", "stiffness_n_per_m"]
+    assert best["action"]["mass_kg"] == 18.0 and best["genes"]["stride_m"] == \
+        best["action"]["stride_m"]
+    assert best["score"]["S_t"] == pytest.approx(best["fitness"], rel=1e-12)
+    assert float(rows[-1]["best_stride_m"]) == best["genes"]["stride_m"]
+    hof = json.loads((run_dir / "hall_of_fame.json").read_text())["entries"]
+    assert [e["rank"] for e in hof] == [1, 2, 3]
+    assert [e["fitness"] for e in hof] == sorted((e["fitness"] for e in hof), reverse=True)
+    versions = json.loads((run_dir / "versions.json").read_text())
+    assert {"python", "mujoco", "gymnasium", "deap", "hunter", "config_fingerprint"} <= \
+        set(versions)
+    assert len(lines) == 4 and lines[0].startswith("gen 1/4  best ")
+    assert "evals/s" in lines[0] and "left ~" in lines[0]
+    assert "run complete: 4 generations" in (run_dir / "run.log").read_text()
+
+
+def test_resume_refuses_another_config(tmp_path):
+    _, run_dir = start(tmp_path, "r", stop_after=1)
+    cfg = run_dir / "config.yaml"
+    cfg.write_text(cfg.read_text().replace("seed: 3", "seed: 4"))
+    with pytest.raises(ConfigError, match="written by another config"):
+        run.resume(run_dir, progress=lambda line: None)
+
+
+def test_resume_may_change_the_workers(tmp_path, reference):
+    full, _, _ = reference
+    _, run_dir = start(tmp_path, "w", stop_after=2, env={"kwargs": {"noise": 0.5}})
+    resumed = run.resume(run_dir, workers=1, progress=lambda line: None)
+    assert snapshot(resumed) == snapshot(full)
+
+
+def test_resume_refuses_other_package_versions_unless_forced(tmp_path, monkeypatch):
+    _, run_dir = start(tmp_path, "v", stop_after=1)
+    real = run.versions()
+    monkeypatch.setattr(run, "versions", lambda: {**real, "deap": "0.9"})
+    with pytest.raises(ConfigError, match=r"other package versions \(deap .* -> now 0.9\)"):
+        run.resume(run_dir, progress=lambda line: None)
+    state = run.resume(run_dir, force=True, progress=lambda line: None)
+    assert state.generation == 4
+
+
+def test_resume_of_a_finished_run_runs_nothing(reference):
+    state, run_dir, _ = reference
+    lines: list[str] = []
+    again = run.resume(run_dir, progress=lines.append)
+    assert lines == [f"{run_dir}: already complete (4/4 generations)"]
+    assert snapshot(again) == snapshot(state)
+
+
+def test_resume_without_a_checkpoint_is_bad_input(tmp_path):
+    (tmp_path / "config.yaml").write_text(validate_config(fake_config()).to_yaml())
+    with pytest.raises(ConfigError, match="no checkpoint yet"):
+        run.prepare_resume(tmp_path)
+    with pytest.raises(ConfigError, match="not a run directory"):
+        run.prepare_resume(tmp_path / "nope")
+
+
+def test_diverging_individuals_get_the_failure_fitness_and_the_run_finishes(tmp_path):
+    state, run_dir = start(tmp_path, "div", failure_fitness=-5.0,
+                           env={"kwargs": {"unstable_above": {"stride_m": 0.075}}})
+    assert state.generation == 4
+    assert state.failures > 0
+    everyone = [ind for row in [state.population, list(state.hall_of_fame)] for ind in row]
+    for ind in everyone:
+        if ind[0] > 0.075:
+            assert ind.fitness.values == (-5.0,) and ind.status == "unstable"
+        else:
+            assert ind.fitness.values[0] > 0 and ind.status == "ok"
+    assert state.hall_of_fame[0][0] <= 0.075  # a failure is never the best
+    rows = list(csv.DictReader((run_dir / "logbook.csv").open()))
+    assert sum(int(r["failed"]) for r in rows) == state.failures
+    log = (run_dir / "run.log").read_text()
+    assert log.count("failed (unstable): info['sim_unstable'] after 1 env steps") == \
+        state.failures
+
+
+def test_an_env_that_always_raises_stops_the_run(tmp_path):
+    with pytest.raises(RunError, match="every evaluation raised, e.g. RuntimeError: injected"):
+        start(tmp_path, "err", env={"kwargs": {"raise_above": {"stride_m": 0.0}}})
+
+
+def test_checkpoint_pickles_only_plain_state(reference):
+    _, run_dir, _ = reference
+    raw = pickle.loads(run.checkpoint_path(run_dir, 1).read_bytes())
+    assert set(raw) == {"format", "fingerprint", "versions", "state"}
+    assert set(raw["versions"]) == set(run.RESULT_PACKAGES)
