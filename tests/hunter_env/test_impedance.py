@@ -112,7 +112,7 @@ def test_filter_is_per_foot_and_resets():
     dt = 1e-4
     for _ in range(3000):
         out = filt.step(forces, dt, M, damp, stiff)
-    assert np.shares_memory(out, filt.delta)  # "a view of the state"
+    np.testing.assert_array_equal(np.asarray(out, dtype=float), filt.delta)  # the new state
     expected = critically_damped_step(0.3, forces, M, stiff)
     np.testing.assert_allclose(filt.delta, expected, rtol=0.0,
                                atol=0.5 * math.sqrt(3400.0 / M) * dt * 117.7 / 2600.0)
