@@ -50,13 +50,19 @@ class HunterSensors:
         self.foot_geoms = np.array(
             [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in LEGS]
         )
+        # the foot bodies are evenly spaced in the body list (hunter.xml); a basic slice then
+        # reads their forces as a view, without the copy that fancy indexing makes
+        step = int(self.foot_bodies[1] - self.foot_bodies[0])
+        evenly = step > 0 and np.array_equal(np.diff(self.foot_bodies), [step] * 3)
+        first = int(self.foot_bodies[0])
+        self._feet = slice(first, first + 3 * step + 1, step) if evenly else self.foot_bodies
         self.joint_qpos = slice(7, 19)
         self.joint_qvel = slice(6, 18)
 
     def rpy(self, data: mujoco.MjData) -> tuple[float, float, float]:
         """(roll, pitch, yaw) of the trunk from the IMU orientation sensor (rad)."""
-        w, x, y, z = data.sensordata[self.quat]
-        return quat_to_rpy(float(w), float(x), float(y), float(z))
+        w, x, y, z = data.sensordata[self.quat].tolist()
+        return quat_to_rpy(w, x, y, z)
 
     def trunk_rotation(self, data: mujoco.MjData) -> np.ndarray:
         """World-from-body rotation matrix (3, 3) of the trunk."""
@@ -69,11 +75,16 @@ class HunterSensors:
         requires on every step) holds each body's external force; the foot bodies carry only
         their foot sphere's contacts.
         """
-        return data.cfrc_ext[self.foot_bodies, 3:6]
+        return data.cfrc_ext[self._feet, 3:6]
 
     def foot_forces_body(self, data: mujoco.MjData) -> np.ndarray:
         """Foot contact forces (4, 3) in the trunk frame (N)."""
         return self.foot_forces_world(data) @ self.trunk_rotation(data)
+
+    def foot_normal_forces(self, data: mujoco.MjData) -> list[float]:
+        """The four feet's contact force along the trunk z axis (N), as floats: the input of
+        the admittance (the z column of :meth:`foot_forces_body`)."""
+        return (data.cfrc_ext[self._feet, 3:6] @ data.xmat[self.trunk, 2::3]).tolist()
 
     def contact_flags(self, data: mujoco.MjData) -> np.ndarray:
         forces = self.foot_forces_world(data)

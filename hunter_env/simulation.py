@@ -69,6 +69,8 @@ class HunterSim:
         self.controller.params = replace_mass(self.controller.params, self.total_mass)
         self.tracker = ScoreTracker(self.config.score, self.controller.params.period_s,
                                     self.config.control_dt, self.controller.params.start_ramp_s)
+        #: record the deepest contact penetration (diagnostics; costs a little per step)
+        self.track_penetration = False
         self.reset()
 
     @property
@@ -100,12 +102,20 @@ class HunterSim:
         self.tracker.reset(0.0)
         self.unstable = False
         self.max_penetration_m = 0.0
+        #: live view of MuJoCo's warning counters (rebuilt here, so a pickled sim stays honest)
+        self._warnings = d.warning.number
+        self._rpy = self._read_rpy()
 
-    def rpy(self) -> tuple[float, float, float]:
-        """(roll, pitch, yaw) in rad; yaw relative to the heading at reset, wrapped to +-pi."""
+    def _read_rpy(self) -> tuple[float, float, float]:
         roll, pitch, yaw = self.sensors.rpy(self.data)
         yaw = (yaw - self.yaw0 + math.pi) % (2.0 * math.pi) - math.pi
         return roll, pitch, yaw
+
+    def rpy(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw) in rad; yaw relative to the heading at reset, wrapped to +-pi.
+
+        Read from the IMU orientation sensor after the last control step."""
+        return self._rpy
 
     @property
     def time(self) -> float:
@@ -117,10 +127,11 @@ class HunterSim:
 
     def distance(self) -> float:
         """Distance travelled along the course surface since reset (m)."""
-        return float(self.course.arc_length(self.trunk_x)) - self.start_distance
+        return self.course.arc_length(float(self.data.qpos[0])) - self.start_distance
 
     def height_over_terrain(self) -> float:
-        return float(self.data.qpos[2] - self.course.height(self.trunk_x))
+        q = self.data.qpos
+        return float(q[2]) - self.course.height_scalar(float(q[0]))
 
     def forward_velocity(self) -> float:
         """Trunk velocity along the course tangent under it (m/s)."""
@@ -129,7 +140,7 @@ class HunterSim:
         return float(v[0] * math.cos(ang) + v[2] * math.sin(ang))
 
     def fell(self) -> bool:
-        roll, pitch, _ = self.rpy()
+        roll, pitch, _ = self._rpy
         return (self.height_over_terrain() < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
                 or abs(pitch) > FALL_ANGLE_RAD)
 
@@ -139,22 +150,23 @@ class HunterSim:
     def warning_count(self) -> int:
         """MuJoCo warnings raised since the last reset (any kind: MuJoCo resets a diverged
         state silently, the counters are what tells)."""
-        return int(self.data.warning.number.sum())
+        return int(self._warnings.sum())
 
     # -- one control step -----------------------------------------------------------------------
     def control_step(self) -> None:
-        """Sensors -> controller -> nsub physics steps; sets ``unstable`` on any MuJoCo warning."""
+        """Sensors -> controller -> nsub physics steps; sets ``unstable`` on any MuJoCo warning
+        (a non-finite state raises MuJoCo's BADQPOS / BADQVEL / BADQACC warnings)."""
         d = self.data
-        roll, pitch, yaw = self.rpy()
-        fz = self.sensors.foot_forces_body(d)[:, 2]
-        d.ctrl[:] = self.controller.step(self.config.control_dt, roll, pitch, yaw, fz)
+        roll, pitch, yaw = self._rpy
+        d.ctrl[:] = self.controller.step(self.config.control_dt, roll, pitch, yaw,
+                                         self.sensors.foot_normal_forces(d))
         mujoco.mj_step(self.model, d, nstep=self.nsub)
-        if d.warning.number.any() or not np.isfinite(d.qpos).all():
+        if self._warnings.any():
             self.unstable = True
-        if d.ncon:
+        if self.track_penetration and d.ncon:
             self.max_penetration_m = max(self.max_penetration_m, -float(d.contact.dist.min()))
-        roll, pitch, yaw = self.rpy()
-        self.tracker.update(self.time, self.distance(), roll, pitch, yaw)
+        self._rpy = roll, pitch, yaw = self._read_rpy()
+        self.tracker.update(float(d.time), self.distance(), roll, pitch, yaw)
 
 
 def replace_mass(params: GaitParams, mass_kg: float) -> GaitParams:

@@ -17,6 +17,7 @@ Named courses (paper, Fig 3):
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -94,6 +95,11 @@ class Course:
         self.z_breaks = np.asarray(zs)
         self.s_breaks = np.concatenate(([0.0], np.cumsum([s.length_m for s in self.segments])))
         self._angles = np.asarray([s.angle_rad for s in self.segments])
+        # plain lists for the scalar queries made at the control rate
+        self._xb = self.x_breaks.tolist()
+        self._zb = self.z_breaks.tolist()
+        self._sb = self.s_breaks.tolist()
+        self._cos = [math.cos(a) for a in self._angles.tolist()]
 
     @classmethod
     def from_spec(cls, course: str | Sequence | Course) -> Course:
@@ -150,10 +156,32 @@ class Course:
         return float(ang) if np.ndim(ang) == 0 else ang
 
     def arc_length(self, x: float | np.ndarray) -> float | np.ndarray:
-        """Distance along the surface (m) from the course start (x = 0) to world x."""
-        return np.interp(x, self.x_breaks, self.s_breaks, left=None, right=None) + (
+        """Distance along the surface (m) from the course start (x = 0) to world x; beyond the
+        ends (lead-in, run-off: flat) it continues at one metre per metre."""
+        if isinstance(x, float):
+            return self._arc_length_scalar(x)
+        return np.interp(x, self.x_breaks, self.s_breaks) + (
             np.minimum(x, 0.0) + np.maximum(np.asarray(x) - self.end_x, 0.0)
         )
+
+    def _arc_length_scalar(self, x: float) -> float:
+        xb = self._xb
+        if x <= 0.0:
+            return x
+        if x >= xb[-1]:
+            return self._sb[-1] + (x - xb[-1])
+        i = bisect.bisect_right(xb, x) - 1
+        return self._sb[i] + (x - xb[i]) / self._cos[i]
+
+    def height_scalar(self, x: float) -> float:
+        """:meth:`height` for one float x (no numpy call overhead)."""
+        xb = self._xb
+        if x <= 0.0:
+            return self._zb[0]
+        if x >= xb[-1]:
+            return self._zb[-1]
+        i = bisect.bisect_right(xb, x) - 1
+        return self._zb[i] + (x - xb[i]) * (self._zb[i + 1] - self._zb[i]) / (xb[i + 1] - xb[i])
 
     def box_geoms(self, width_m: float = 4.0, thickness_m: float = 0.3) -> list[dict]:
         """Boxes whose top faces are the lead-in, the segments and the run-off.

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
+from hunter_env.control import fastmath as fm
 from hunter_env.control import trajectory as tr
 from hunter_env.control.impedance import AdmittanceFilter, VariableImpedance, critical_damping
-from hunter_env.control.kinematics import LEG_END, LEG_SIDE, LegGeometry, leg_ik
+from hunter_env.control.kinematics import LEG_END, LEG_SIDE, LegGeometry, joints_for_foot
 from hunter_env.control.slope import SlopeRecognizer
 
 GRAVITY = 9.81
@@ -117,7 +118,11 @@ class ControlSwitches:
 
 @dataclass
 class ControllerState:
-    """What the controller reports about itself each step (for observations and plots)."""
+    """What the controller reports about itself each step (for observations and plots).
+
+    Per-leg values are kept as the controller computed them (lists, leg order FL, FR, HL, HR);
+    the properties give numpy arrays.
+    """
 
     stage: int = 0
     target_slope_rad: float = 0.0
@@ -126,14 +131,40 @@ class ControllerState:
     rotation_rad: float = 0.0
     p_m: float = 0.0
     impedance_level: int = 0
-    stiffness: np.ndarray = field(default_factory=lambda: np.zeros(4))
-    foot_target: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))
-    delta: np.ndarray = field(default_factory=lambda: np.zeros(4))
-    swing: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
+    stiffness_n_per_m: list = field(default_factory=lambda: [0.0] * 4)
+    offsets_m: list = field(default_factory=lambda: [0.0] * 4)
+    in_swing: list = field(default_factory=lambda: [False] * 4)
+    feet_xyz: tuple = field(default_factory=lambda: ([0.0] * 4, [0.0] * 4, [0.0] * 4))
+
+    @property
+    def stiffness(self) -> np.ndarray:
+        """Each leg's impedance stiffness K_i (N/m)."""
+        return np.array(self.stiffness_n_per_m)
+
+    @property
+    def delta(self) -> np.ndarray:
+        """Each foot's admittance offset along body z (m), expected-load sag removed."""
+        return np.array(self.offsets_m)
+
+    @property
+    def swing(self) -> np.ndarray:
+        return np.array(self.in_swing, dtype=bool)
+
+    @property
+    def foot_target(self) -> np.ndarray:
+        """Desired foot points (4, 3) in the body frame, offsets included (m)."""
+        return np.array(self.feet_xyz).T
 
 
 class TrotController:
-    """Stateful trot controller; call :meth:`reset`, then :meth:`step` at the control rate."""
+    """Stateful trot controller; call :meth:`reset`, then :meth:`step` at the control rate.
+
+    The step evaluates the paper's equations per leg on Python floats (the functions of
+    ``trajectory.py`` and ``kinematics.py`` take floats or arrays); the admittance filters of the
+    four feet run as one vectorised :class:`AdmittanceFilter` of 8 states: entries 0-3 filter the
+    measured foot forces with each leg's K_i, entries 4-7 the expected stance loads with the
+    nominal K (their difference is the offset added to the foot target).
+    """
 
     def __init__(self, params: GaitParams | None = None, switches: ControlSwitches | None = None,
                  geometry: LegGeometry | None = None,
@@ -144,8 +175,14 @@ class TrotController:
         self.geometry = geometry or LegGeometry()
         self.variable = variable_impedance or VariableImpedance()
         self.recognizer = recognizer or SlopeRecognizer()
-        self.admittance = AdmittanceFilter(4)
-        self.expected = AdmittanceFilter(4)
+        self.admittance = AdmittanceFilter(8)
+        g = self.geometry
+        self._hip_x = [float(v) for v in g.hips[:, 0]]
+        self._foot_y_hip = [float(s) * g.abduction_offset_m for s in LEG_SIDE]
+        self._foot_y = [float(s) * (g.hip_y_m + g.abduction_offset_m) for s in LEG_SIDE]
+        self._side = [float(s) for s in LEG_SIDE]
+        self._end = [float(e) for e in LEG_END]
+        self._phase = [float(a) for a in TROT_PHASE]
         self.state = ControllerState()
         self.reset()
 
@@ -158,14 +195,12 @@ class TrotController:
 
     def reset(self) -> None:
         self.admittance.reset()
-        self.expected.reset()
         self.recognizer.reset()
         self.time_s = 0.0
         self._p_from = 0.0
         self._p_to = 0.0
         self._p_start = 0.0
-        self.state = ControllerState()
-        self.state.stiffness[:] = self.params.stiffness_n_per_m
+        self.state = ControllerState(stiffness_n_per_m=[self.params.stiffness_n_per_m] * 4)
 
     # -- pieces --------------------------------------------------------------------------------
     def _target_bend(self, ground_rad: float) -> float:
@@ -176,106 +211,132 @@ class TrotController:
         b = self.params.bending_m * math.tan(ground_rad) / math.tan(NOMINAL_SLOPE_RAD)
         return max(-self.params.bending_m, min(self.params.bending_m, b))
 
+    def _centers(self, p: float) -> tuple[list[float], list[float]]:
+        """Ellipse centres (x, z) of the four legs (body frame, lists) for a centre movement p:
+        the uphill side bends by |p| (Eq 6), the downhill side moves downhill by p / gamma (Eq 9).
+        """
+        z0 = -(self.params.initial_position_m - self.geometry.foot_radius_m)
+        xs, zs = list(self._hip_x), [z0] * 4
+        if p != 0.0:
+            bend_z = tr.center_shift_z(abs(p))
+            shift_x = tr.center_shift_x(-p, self.params.gamma)
+            for i in range(4):
+                if self._end[i] * p > 0.0:
+                    zs[i] += bend_z
+                else:
+                    xs[i] += shift_x
+        return xs, zs
+
     def centers(self, p: float) -> tuple[np.ndarray, np.ndarray]:
         """Ellipse centres (x, z) per leg in the body frame for a signed centre movement p."""
-        g = self.geometry
-        bend_legs = LEG_END * math.copysign(1.0, p) > 0  # the uphill side bends (Eq 6)
-        shift_legs = ~bend_legs  # the downhill side moves downhill (Eq 9)
-        z = np.full(4, -(self.params.initial_position_m - g.foot_radius_m))
-        x = g.hips[:, 0].copy()
-        if p != 0.0:
-            z = z + np.where(bend_legs, tr.center_shift_z(abs(p)), 0.0)
-            x = x + np.where(shift_legs, tr.center_shift_x(-p, self.params.gamma), 0.0)
-        return x, z
+        xs, zs = self._centers(float(p))
+        return np.array(xs), np.array(zs)
 
     @staticmethod
-    def posture_angle(x: np.ndarray, z: np.ndarray) -> float:
+    def posture_angle(x, z) -> float:
         """Angle (rad) between the body x axis and the line through fore and hind centres."""
         dx = 0.5 * (x[0] + x[1]) - 0.5 * (x[2] + x[3])
         dz = 0.5 * (z[0] + z[1]) - 0.5 * (z[2] + z[3])
         return math.atan2(dz, dx)
 
-    def expected_load(self, theta: np.ndarray) -> np.ndarray:
+    def expected_load(self, theta):
         """The share of body weight a foot is expected to carry along body z (N): m g / 2 in the
         stance half of the ellipse, 0 in swing, blended linearly over ``load_blend`` of a half
-        period around the touchdown and lift-off points."""
+        period around the touchdown and lift-off points (floats or arrays)."""
         prm = self.params
-        # -cos(theta) > 0 in stance; its magnitude near the switch points is ~ the phase distance
-        w = np.clip(0.5 - np.cos(theta) / (math.pi * max(prm.load_blend, 1e-9) / 2.0) * 0.5,
-                    0.0, 1.0) if prm.load_blend > 0 else (np.cos(theta) < 0).astype(float)
+        cos_t = fm.cos(theta)
+        if prm.load_blend > 0.0:
+            # near the switch points |cos theta| is the phase distance (rad) from them
+            w = fm.clip(0.5 - cos_t / (math.pi * prm.load_blend), 0.0, 1.0)
+        else:
+            w = fm.where(cos_t < 0.0, 1.0, 0.0)
         return w * (0.5 * prm.robot_mass_kg * GRAVITY)
 
     # -- the control step -----------------------------------------------------------------------
     def step(self, dt_s: float, roll: float, pitch: float, yaw: float,
-             foot_force_z: np.ndarray) -> np.ndarray:
-        """One control step; the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee)."""
-        prm, sw, st = self.params, self.switches, self.state
+             foot_force_z) -> list[float]:
+        """One control step; the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee).
+
+        Angles in rad (floats); ``foot_force_z``: the four feet's contact force along the trunk z
+        axis (N). Returns a list of 12 floats.
+        """
+        prm, sw, st, geo = self.params, self.switches, self.state, self.geometry
         t = self.time_s
 
-        # 1-2. slope recognition and the centre-point polynomial
-        p_now = float(tr.center_polynomial(t, self._p_start, prm.transition_s,
-                                           self._p_from, self._p_to))
-        cx, cz = self.centers(p_now)
+        # 1-2. slope recognition and the centre-point polynomial, Eq (6) and (9)
+        p_now = tr.center_polynomial(t, self._p_start, prm.transition_s, self._p_from,
+                                     self._p_to)
+        cx, cz = self._centers(p_now)
         posture = self.posture_angle(cx, cz)
         if sw.slope_recognition and t >= prm.start_ramp_s:
             if self.recognizer.update(pitch, posture, dt_s) and sw.position_control:
-                self._p_from, self._p_to, self._p_start = p_now, self._target_bend(
-                    self.recognizer.target_rad), t
-        else:
-            self.recognizer.pitch_filtered = pitch if not sw.slope_recognition else \
-                self.recognizer.pitch_filtered
+                self._p_from, self._p_to, self._p_start = (
+                    p_now, self._target_bend(self.recognizer.target_rad), t)
         target = self.recognizer.target_rad if sw.slope_recognition else 0.0
-
-        # 3. ellipse, heights, rotation
-        ramp = min(1.0, t / prm.start_ramp_s) if prm.start_ramp_s > 0 else 1.0
-        theta = tr.gait_phase(t, prm.period_s, TROT_PHASE)
-        bend_legs = LEG_END * math.copysign(1.0, p_now) > 0
-        h_up, h_low = tr.compensated_heights(prm.foot_height_m, abs(p_now), prm.beta)
-        h_up = np.where(bend_legs, h_up, prm.foot_height_m) * ramp
-        h_low = np.where(bend_legs, h_low, prm.foot_height_m) * ramp
-        ex = tr.ellipse_x(theta, prm.stride_m * ramp)
-        ez = tr.ellipse_z(theta, h_up, h_low)
         if prm.rotation == "ground":
             rot = posture
         else:
             rot = self.recognizer.pitch_filtered if target != 0.0 else 0.0
-        ex, ez = tr.rotate_trajectory(ex, ez, rot)
-        foot = np.stack([cx + ex, LEG_SIDE * (self.geometry.hip_y_m +
-                                              self.geometry.abduction_offset_m), cz + ez], axis=1)
 
-        # 4. admittance along body z, variable stiffness
-        stiffness = np.full(4, prm.stiffness_n_per_m)
-        level = 0
+        # 3. per leg: ellipse (Eq 1-2) with heights (Eq 7-8), rotation (Eq 3), expected load
+        ramp = min(1.0, t / prm.start_ramp_s) if prm.start_ramp_s > 0 else 1.0
+        stride = prm.stride_m * ramp
+        h_nominal = prm.foot_height_m * ramp
+        h_up, h_low = tr.compensated_heights(prm.foot_height_m, abs(p_now), prm.beta)
+        h_up, h_low = h_up * ramp, h_low * ramp
+        base = tr.gait_phase(t, prm.period_s, 0.0)
+        feet_x, feet_z, loads, swing = [0.0] * 4, [0.0] * 4, [0.0] * 4, [False] * 4
+        for i in range(4):
+            theta = base + self._phase[i]
+            if self._end[i] * p_now > 0.0:  # a bending leg carries the compensated heights
+                ez = tr.ellipse_z(theta, h_up, h_low)
+            else:
+                ez = tr.ellipse_z(theta, h_nominal)
+            ex, ez = tr.rotate_trajectory(tr.ellipse_x(theta, stride), ez, rot)
+            feet_x[i] = cx[i] + ex
+            feet_z[i] = cz[i] + ez
+            loads[i] = self.expected_load(theta)
+            swing[i] = tr.in_swing(theta)
+
+        # 4. admittance along body z (Eq 5) with the variable stiffness of Eq (10)
+        k_nom, level = prm.stiffness_n_per_m, 0
+        stiffness = [k_nom] * 4
         if sw.impedance:
             if sw.variable_impedance:
                 level = self.variable.level(yaw, roll)
-                stiffness = self.variable.stiffness(prm.stiffness_n_per_m, yaw, roll, LEG_SIDE)
-            if prm.damping_n_s_per_m is None:
-                damping = critical_damping(prm.mass_kg, stiffness)
-            else:
-                damping = prm.damping_n_s_per_m
-            delta = self.admittance.step(foot_force_z, dt_s, prm.mass_kg, damping, stiffness)
-            sag = self.expected.step(self.expected_load(theta), dt_s, prm.mass_kg, prm.damping,
-                                     prm.stiffness_n_per_m)
-            foot[:, 2] += delta - sag
+                kappa = math.copysign(self.variable.kappa_step_n_per_m * level, yaw)
+                stiffness = [k_nom + kappa * side for side in self._side]
+            fixed_b = prm.damping_n_s_per_m
+            damping = [fixed_b if fixed_b is not None else critical_damping(prm.mass_kg, k)
+                       for k in stiffness]
+            delta = self.admittance.step([*foot_force_z, *loads], dt_s, prm.mass_kg,
+                                         damping + [prm.damping] * 4, stiffness + [k_nom] * 4)
+            offsets = [delta[i] - delta[i + 4] for i in range(4)]
+            for i in range(4):
+                feet_z[i] += offsets[i]
+        else:
+            offsets = [0.0] * 4
 
-        q = leg_ik(foot, self.geometry)
+        # 5. inverse kinematics
+        q = []
+        for i in range(4):
+            q.extend(joints_for_foot(feet_x[i] - self._hip_x[i], self._foot_y_hip[i],
+                                     feet_z[i], self._side[i], geo))
 
         # report
-        moving = abs(self._p_to - p_now) > 1e-9
-        if moving:
+        if abs(self._p_to - p_now) > 1e-9:
             st.stage = 1 if abs(self._p_to) > abs(self._p_from) else 3
         else:
             st.stage = 2 if target != 0.0 else 0
         st.target_slope_rad = target
-        st.slope_estimate_rad = self.recognizer.estimate(posture)
+        st.slope_estimate_rad = self.recognizer.estimate()
         st.posture_angle_rad = posture
         st.rotation_rad = rot
         st.p_m = p_now
         st.impedance_level = level
-        st.stiffness = stiffness
-        st.foot_target = foot
-        st.delta = self.admittance.delta - self.expected.delta
-        st.swing = tr.in_swing(theta)
+        st.stiffness_n_per_m = stiffness
+        st.feet_xyz = (feet_x, self._foot_y, feet_z)
+        st.offsets_m = offsets
+        st.in_swing = swing
         self.time_s = t + dt_s
-        return q.reshape(12)
+        return q

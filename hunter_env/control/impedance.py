@@ -11,10 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hunter_env.control import fastmath as fm
+
 
 def critical_damping(mass_kg, stiffness_n_per_m):
     """B = 2 sqrt(M K), the critical damping used throughout the paper (Sec III.A, Eq (10))."""
-    return 2.0 * np.sqrt(mass_kg * stiffness_n_per_m)
+    return 2.0 * fm.sqrt(mass_kg * stiffness_n_per_m)
 
 
 def admittance_acceleration(force_n, delta_m, rate_m_s, mass_kg, damping_n_s_per_m,
@@ -30,24 +32,56 @@ def critically_damped_step(t, force_n, mass_kg, stiffness_n_per_m):
     return force_n / stiffness_n_per_m * (1.0 - (1.0 + w * t) * np.exp(-w * t))
 
 
+def _per_foot(value, n: int) -> list:
+    """A scalar repeated n times, or a length-n sequence / array, as a list of floats."""
+    if isinstance(value, (int, float)):
+        return [float(value)] * n
+    out = value.tolist() if isinstance(value, np.ndarray) else list(value)
+    if len(out) != n:
+        raise ValueError(f"expected {n} values (one per foot), got {len(out)}")
+    return out
+
+
 class AdmittanceFilter:
-    """State (delta, delta') of Eq (5) for n feet; M, B, K may be per foot (arrays) or shared."""
+    """State (delta, delta') of Eq (5) for n feet; M, B, K may be per foot or shared.
+
+    The state is kept in Python floats (the controller steps it at the control rate, where numpy's
+    per-call overhead would dominate four-element arithmetic); ``delta`` and ``rate`` give copies
+    as numpy arrays.
+    """
 
     def __init__(self, n: int = 4) -> None:
-        self.delta = np.zeros(n)
-        self.rate = np.zeros(n)
+        self._delta = [0.0] * n
+        self._rate = [0.0] * n
+
+    @property
+    def delta(self) -> np.ndarray:
+        """Position offsets delta (m)."""
+        return np.array(self._delta)
+
+    @property
+    def rate(self) -> np.ndarray:
+        """Their rates delta' (m/s)."""
+        return np.array(self._rate)
 
     def reset(self) -> None:
-        self.delta[:] = 0.0
-        self.rate[:] = 0.0
+        n = len(self._delta)
+        self._delta[:] = [0.0] * n
+        self._rate[:] = [0.0] * n
 
-    def step(self, force_n, dt_s: float, mass_kg, damping_n_s_per_m, stiffness_n_per_m):
-        """Advance by dt with the force held; returns delta (m), a view of the state."""
-        acc = admittance_acceleration(force_n, self.delta, self.rate, mass_kg,
-                                      damping_n_s_per_m, stiffness_n_per_m)
-        self.rate += acc * dt_s
-        self.delta += self.rate * dt_s
-        return self.delta
+    def step(self, force_n, dt_s: float, mass_kg, damping_n_s_per_m,
+             stiffness_n_per_m) -> list[float]:
+        """Advance by dt with the force held (semi-implicit Euler); returns delta (m) as a list."""
+        n = len(self._delta)
+        f = _per_foot(force_n, n)
+        m = _per_foot(mass_kg, n)
+        b = _per_foot(damping_n_s_per_m, n)
+        k = _per_foot(stiffness_n_per_m, n)
+        delta, rate = self._delta, self._rate
+        for i in range(n):
+            rate[i] += admittance_acceleration(f[i], delta[i], rate[i], m[i], b[i], k[i]) * dt_s
+            delta[i] += rate[i] * dt_s
+        return list(delta)
 
 
 @dataclass(frozen=True)

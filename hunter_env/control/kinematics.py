@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hunter_env.control import fastmath as fm
+
 LEG_NAMES = ("FL", "FR", "HL", "HR")
 #: +1 for left legs, -1 for right legs
 LEG_SIDE = np.array([1.0, -1.0, 1.0, -1.0])
@@ -46,42 +48,56 @@ class LegGeometry:
         return self.thigh_m + self.shank_m
 
 
-def leg_fk(q: np.ndarray, geom: LegGeometry = LegGeometry()) -> np.ndarray:
-    """Foot points in the body frame (4, 3) from joint angles q (4, 3) = (abduction, hip, knee)."""
-    q = np.asarray(q, dtype=float)
-    q0, q1, q2 = q[:, 0], q[:, 1], q[:, 2]
+def foot_in_hip(q0, q1, q2, side, geom: LegGeometry = LegGeometry()):
+    """Forward kinematics of one leg (floats) or of many (arrays): the foot point relative to
+    the abduction axis's hip point, (x, y, z), from (abduction, hip pitch, knee); side +1 left,
+    -1 right."""
     l1, l2 = geom.thigh_m, geom.shank_m
     # in the leg plane (after abduction): x forward, z down the leg
-    x = -l1 * np.sin(q1) - l2 * np.sin(q1 + q2)
-    z = -l1 * np.cos(q1) - l2 * np.cos(q1 + q2)
-    y = LEG_SIDE * geom.abduction_offset_m
-    c0, s0 = np.cos(q0), np.sin(q0)
-    foot = np.stack([x, y * c0 - z * s0, y * s0 + z * c0], axis=1)
-    return foot + geom.hips
+    x = -l1 * fm.sin(q1) - l2 * fm.sin(q1 + q2)
+    z = -l1 * fm.cos(q1) - l2 * fm.cos(q1 + q2)
+    y = side * geom.abduction_offset_m
+    c0, s0 = fm.cos(q0), fm.sin(q0)
+    return x, y * c0 - z * s0, y * s0 + z * c0
 
 
-def leg_ik(foot: np.ndarray, geom: LegGeometry = LegGeometry()) -> np.ndarray:
-    """Joint angles (4, 3) that put the foot points (4, 3, body frame) where asked.
+def joints_for_foot(px, py, pz, side, geom: LegGeometry = LegGeometry()):
+    """Inverse kinematics of one leg (floats) or of many (arrays): (abduction, hip pitch, knee)
+    that put the foot at (px, py, pz) relative to the hip point; side +1 left, -1 right.
 
-    Targets beyond reach are pulled in to 99.9% of the full leg length (the leg stays just short
-    of straight) rather than producing NaN.
+    The solution keeps the foot below the hip-pitch axis and the knee behind (q2 < 0). Targets
+    beyond reach are pulled in to 99.9% of the full leg length (the leg stays just short of
+    straight) rather than producing NaN.
     """
-    p = np.asarray(foot, dtype=float) - geom.hips
-    px, py, pz = p[:, 0], p[:, 1], p[:, 2]
-    ya = LEG_SIDE * geom.abduction_offset_m
+    ya = side * geom.abduction_offset_m
     l1, l2 = geom.thigh_m, geom.shank_m
     # abduction: the foot lies at lateral offset ya and depth h in the rotated leg plane
-    h = np.sqrt(np.maximum(py * py + pz * pz - ya * ya, 1e-12))
-    q0 = np.arctan2(py, -pz) - np.arctan2(ya, h)
+    h = fm.sqrt(fm.maximum(py * py + pz * pz - ya * ya, 1e-12))
+    q0 = fm.atan2(py, -pz) - fm.atan2(ya, h)
     # sagittal two-link problem for (px, -h)
     r2 = px * px + h * h
     r_max = 0.999 * (l1 + l2)
-    scale = np.where(r2 > r_max * r_max, r_max / np.sqrt(r2), 1.0)
+    scale = fm.where(r2 > r_max * r_max, r_max / fm.sqrt(r2), 1.0)
     px, h = px * scale, h * scale
     r2 = px * px + h * h
-    cos_knee = np.clip((r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
-    q2 = -np.arccos(cos_knee)
-    a = l1 + l2 * np.cos(q2)
-    b = l2 * np.sin(q2)
-    q1 = np.arctan2(-px, h) - np.arctan2(b, a)
+    cos_knee = fm.clip((r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
+    q2 = -fm.acos(cos_knee)
+    a = l1 + l2 * fm.cos(q2)
+    b = l2 * fm.sin(q2)
+    q1 = fm.atan2(-px, h) - fm.atan2(b, a)
+    return q0, q1, q2
+
+
+def leg_fk(q: np.ndarray, geom: LegGeometry = LegGeometry()) -> np.ndarray:
+    """Foot points in the body frame (4, 3) from joint angles q (4, 3) = (abduction, hip, knee)."""
+    q = np.asarray(q, dtype=float)
+    x, y, z = foot_in_hip(q[:, 0], q[:, 1], q[:, 2], LEG_SIDE, geom)
+    return np.stack([x, y, z], axis=1) + geom.hips
+
+
+def leg_ik(foot: np.ndarray, geom: LegGeometry = LegGeometry()) -> np.ndarray:
+    """Joint angles (4, 3) that put the foot points (4, 3, body frame) where asked
+    (:func:`joints_for_foot` for each leg)."""
+    p = np.asarray(foot, dtype=float) - geom.hips
+    q0, q1, q2 = joints_for_foot(p[:, 0], p[:, 1], p[:, 2], LEG_SIDE, geom)
     return np.stack([q0, q1, q2], axis=1)

@@ -1,6 +1,6 @@
 """Foot trajectory of the paper: the ellipse, its rotation, and the centre-point movement.
 
-Every function is pure and works on scalars or numpy arrays (one entry per leg).
+Every function is pure and works on Python floats (the controller, per leg) or numpy arrays.
 Coordinates are the paper's trajectory frame: x forward, z up (toward the body), origin at the
 ellipse's nominal centre, which sits ``initial_position`` below the hip.
 
@@ -17,19 +17,21 @@ Sign conventions where the paper leaves them open (README, "Controller"):
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-TWO_PI = 2.0 * np.pi
+from hunter_env.control import fastmath as fm
+
+TWO_PI = 2.0 * math.pi
 
 
-def gait_phase(t: float, period_s: float, alpha: float | np.ndarray) -> float | np.ndarray:
+def gait_phase(t, period_s, alpha):
     """Eq (1)-(2): the ellipse angle theta = 2 pi t / T + alpha (rad)."""
     return TWO_PI * t / period_s + alpha
 
 
 def ellipse_x(theta, stride_m, center_m=0.0):
     """Eq (1): x(t) = l_f / 2 sin(theta) + c."""
-    return 0.5 * stride_m * np.sin(theta) + center_m
+    return 0.5 * stride_m * fm.sin(theta) + center_m
 
 
 def ellipse_z(theta, height_upper_m, height_lower_m=None):
@@ -38,21 +40,21 @@ def ellipse_z(theta, height_upper_m, height_lower_m=None):
     The upper half (cos theta >= 0) uses ``height_upper_m``, the lower half ``height_lower_m``
     (the same as the upper one when not given), so the curve stays continuous at cos theta = 0.
     """
-    cos_t = np.cos(theta)
+    cos_t = fm.cos(theta)
     if height_lower_m is None:
         return 0.5 * height_upper_m * cos_t
-    return 0.5 * np.where(cos_t >= 0.0, height_upper_m, height_lower_m) * cos_t
+    return 0.5 * fm.where(cos_t >= 0.0, height_upper_m, height_lower_m) * cos_t
 
 
-def in_swing(theta) -> bool | np.ndarray:
+def in_swing(theta):
     """True on the upper half of the ellipse (foot in the air, moving forward)."""
-    return np.cos(theta) > 0.0
+    return fm.cos(theta) > 0.0
 
 
 def rotate_trajectory(x, z, slope_rad):
     """Eq (3): rotate (x, z) by the slope angle phi: x' = x cos phi - z sin phi,
     z' = x sin phi + z cos phi (positive phi tilts the forward end up, for climbing)."""
-    c, s = np.cos(slope_rad), np.sin(slope_rad)
+    c, s = fm.cos(slope_rad), fm.sin(slope_rad)
     return x * c - z * s, x * s + z * c
 
 
@@ -62,7 +64,7 @@ def center_polynomial(t, t_start_s, duration_s, p_from_m, p_to_m):
     constant outside. A negative change (p1 < p0) is the recovery of Sec III.D."""
     if duration_s <= 0.0:
         return p_to_m
-    s = np.clip((t - t_start_s) / duration_s, 0.0, 1.0)
+    s = fm.clip((t - t_start_s) / duration_s, 0.0, 1.0)
     return p_from_m + (p_to_m - p_from_m) * s * s * (3.0 - 2.0 * s)
 
 
@@ -82,4 +84,4 @@ def compensated_heights(height_m, p_m, beta):
 
     Both stay >= 0 (an excessive compensation is clipped there)."""
     delta = p_m / beta
-    return np.maximum(height_m - delta, 0.0), np.maximum(height_m + delta, 0.0)
+    return fm.maximum(height_m - delta, 0.0), fm.maximum(height_m + delta, 0.0)
