@@ -245,17 +245,24 @@ def test_no_position_control_keeps_p_at_zero():
 
 def test_position_control_bends_the_fore_legs_and_shifts_the_hind_legs():
     ctrl = TrotController(switches=ControlSwitches(impedance=False))
-    rows = levelled_trunk(ctrl, slope_between(2.0, 1e9), 8.0)
+    rows = levelled_trunk(ctrl, slope_between(2.0, 1e9), 12.0)
     prm = ctrl.params
-    assert rows[-1, 2] == pytest.approx(prm.bending_m, abs=1e-12)  # 15 deg: the full bend
+    assert rows[-1, 1] == STAGES.index("slope")  # the last movement has ended
+    # the target settles within the refine deadband below 15 deg (the filtered estimate
+    # approaches 15 deg from below), and the bend is bending * tan(target) / tan(15 deg)
+    target = rows[-1, 3]
+    band = ctrl.recognizer.refine_deadband_rad
+    assert math.radians(15.0) - band <= target <= math.radians(15.0)
+    bend = prm.bending_m * math.tan(target) / math.tan(math.radians(15.0))
+    assert rows[-1, 2] == pytest.approx(bend, abs=1e-12)
     x, z = ctrl.centers(rows[-1, 2])
     nominal = -(prm.initial_position_m - GEOM.foot_radius_m)
-    np.testing.assert_allclose(z, nominal + np.array([1, 1, 0, 0]) * prm.bending_m, atol=1e-15)
+    np.testing.assert_allclose(z, nominal + np.array([1, 1, 0, 0]) * bend, atol=1e-15)
     np.testing.assert_allclose(x - GEOM.hips[:, 0],
-                               np.array([0, 0, -1, -1]) * prm.bending_m / prm.gamma, atol=1e-15)
+                               np.array([0, 0, -1, -1]) * bend / prm.gamma, atol=1e-15)
     # the trunk is then level on the slope: the posture is the line through the centres
     assert ctrl.state.posture_angle_rad == pytest.approx(
-        math.atan2(prm.bending_m, 2 * GEOM.hip_x_m + prm.bending_m / prm.gamma), abs=1e-12)
+        math.atan2(bend, 2 * GEOM.hip_x_m + bend / prm.gamma), abs=1e-12)
     # p(t) is continuous: no step moves it by more than its largest rate 1.5 |D| / duration
     assert np.abs(np.diff(rows[:, 2])).max() <= 1.5 * prm.bending_m / prm.transition_s * DT
 
@@ -284,11 +291,6 @@ def test_stage_reporting_flat_slope_flat():
     assert np.abs(dp[s == 2]).max() <= 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "SlopeRecognizer low-passes the pitch but adds the posture angle unfiltered; while the "
-    "legs straighten after a slope the filtered pitch lags the posture, so even a perfectly "
-    "levelled trunk on flat ground reads a ~5 deg downhill slope right after the recovery "
-    "and the hind legs bend for a second transition"))
 def test_no_slope_is_recognised_on_flat_ground_after_the_recovery():
     ctrl = TrotController(switches=ControlSwitches(impedance=False))
     rows = levelled_trunk(ctrl, slope_between(2.0, 8.0), 14.0)

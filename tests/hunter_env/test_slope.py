@@ -65,13 +65,13 @@ def test_recovers_to_exactly_zero_when_the_pitch_returns():
     assert rec.target_rad == pytest.approx(math.radians(15.0), abs=math.radians(2.0))
     changes = feed(rec, 0.0, 10.0)
     assert changes and rec.target_rad == 0.0  # flat again: exactly the nominal target
-    assert rec.estimate(0.0) == pytest.approx(0.0, abs=1e-6)
+    assert rec.estimate() == pytest.approx(0.0, abs=1e-6)
 
 
 def test_estimate_adds_the_posture_angle():
     rec = instant()
     rec.update(0.1, 0.05, DT)
-    assert rec.estimate(0.05) == pytest.approx(0.15, abs=1e-15)
+    assert rec.estimate() == pytest.approx(0.15, abs=1e-15)
     # a levelled trunk (pitch 0) on bent legs still reads as the ground angle
     rec = instant()
     assert feed(rec, 0.0, 0.5, posture=math.radians(12.0)) == [1]
