@@ -25,6 +25,9 @@ from hunter_env.terrain import Course
 ASSETS = Path(__file__).resolve().parent / "assets"
 ROBOT_XML = ASSETS / "hunter.xml"
 LEGS = ("FL", "FR", "HL", "HR")
+#: every robot geom that collides: all get the ground's contact parameters
+COLLISION_GEOMS = (*(f"{leg}_foot" for leg in LEGS), *(f"{leg}_knee_collision" for leg in LEGS),
+                   "trunk_collision")
 #: default physics timestep (s); the largest stable one, see the model card
 DEFAULT_TIMESTEP = 0.002
 
@@ -97,8 +100,8 @@ def build_spec(course: Course, contact: ContactParams, timestep: float = DEFAULT
         raise ValueError(f"physics timestep must be a finite number > 0 s, got {timestep!r}")
     spec = mujoco.MjSpec.from_file(str(ROBOT_XML))
     spec.option.timestep = timestep
-    for leg in LEGS:
-        _apply_contact(spec.geom(f"{leg}_foot"), contact)
+    for name in COLLISION_GEOMS:
+        _apply_contact(spec.geom(name), contact)
     if trunk_mass_scale != 1.0:
         trunk = spec.body("trunk")
         trunk.mass *= trunk_mass_scale
