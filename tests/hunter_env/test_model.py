@@ -124,11 +124,12 @@ def test_default_timestep(flat):
 
 
 # -- contact -----------------------------------------------------------------------------------
-def test_xml_foot_contact_equals_contact_params_defaults():
+def test_xml_contact_equals_contact_params_defaults():
     robot = mujoco.MjModel.from_xml_path(str(ROBOT_XML))  # the robot file alone
     cp = ContactParams()
-    for leg in LEGS:
-        g = gid(robot, f"{leg}_foot")
+    coll = [g for g in robot_geoms(robot) if colliding(robot, g)]
+    assert {gid(robot, f"{leg}_foot") for leg in LEGS} <= set(coll)
+    for g in coll:  # feet, knees, trunk
         np.testing.assert_allclose(robot.geom_solref[g], cp.solref, rtol=1e-15)
         np.testing.assert_allclose(robot.geom_solimp[g], cp.solimp, rtol=1e-15)
         np.testing.assert_allclose(robot.geom_friction[g], cp.geom_friction, rtol=1e-15)
@@ -138,22 +139,17 @@ def test_xml_foot_contact_equals_contact_params_defaults():
 
 @pytest.mark.parametrize("contact", [ContactParams(), ContactParams(
     friction=0.9, timeconst_s=0.02, dampratio=0.7, impedance=0.95)])
-def test_feet_and_terrain_share_the_contact_parameters(contact):
+def test_robot_and_terrain_share_the_contact_parameters(contact):
     model = build_model("slope2", contact=contact)
-    feet = [gid(model, f"{leg}_foot") for leg in LEGS]
+    robot = [g for g in robot_geoms(model) if colliding(model, g)]  # feet, knees, trunk
     terrain = [g for g in range(model.ngeom) if model.geom_bodyid[g] == 0]
-    assert len(terrain) == 5 + 2
-    for g in feet + terrain:
+    assert len(robot) == 9 and len(terrain) == 5 + 2
+    for g in robot + terrain:
         np.testing.assert_array_equal(model.geom_solref[g], contact.solref)
         np.testing.assert_array_equal(model.geom_solimp[g], contact.solimp)
         np.testing.assert_array_equal(model.geom_friction[g], contact.geom_friction)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "only the feet get ContactParams: the knee spheres and the trunk box keep the class "
-    "default solref (0.02, 1) and friction 1.0, so a knee on the ground gets MuJoCo's mix, "
-    "solref (0.0163, 1) and friction 1.0 (the max), against model.py's 'MuJoCo never mixes "
-    "two different solrefs'"))
 def test_every_robot_geom_touching_the_ground_uses_the_ground_contact(flat):
     # kneel: the knee spheres (not the feet) on the ground
     data = home(flat)
