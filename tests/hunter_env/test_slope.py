@@ -78,6 +78,21 @@ def test_estimate_adds_the_posture_angle():
     assert rec.target_rad == pytest.approx(math.radians(12.0), abs=1e-15)
 
 
+def test_posture_changes_offset_by_the_pitch_are_no_change_of_ground():
+    # legs straightening on a slope's far end: the trunk pitch moves by minus the posture
+    # angle, so pitch + posture (the ground) stays put and so must the estimate, at every sample
+    ground = math.radians(15.0)
+    rec = SlopeRecognizer()
+    feed(rec, ground, 10.0)  # settled on the slope with the nominal posture (to (1 - a)^1000)
+    assert rec.estimate() == pytest.approx(ground, abs=1e-8)
+    target = rec.target_rad
+    for k in range(300):
+        posture = math.radians(14.0) * 0.5 * (1 - math.cos(math.pi * min(k / 100, 1.0)))
+        assert not rec.update(ground - posture, posture, DT)
+        assert rec.estimate() == pytest.approx(ground, abs=1e-8)  # (pitch-only filter: 0.12 off)
+    assert rec.target_rad == target
+
+
 def test_min_hold_between_changes():
     rec = instant(min_hold_s=1.0)
     assert feed(rec, math.radians(10.0), DT) == [1]
