@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from hunter_env.control import trajectory as tr
 from hunter_env.control.gait import (
     STAGES,
     TROT_PHASE,
@@ -241,6 +242,32 @@ def test_no_position_control_keeps_p_at_zero():
     # ... but the ellipse centres never moved: x at the hips, z at the initial position
     centre_x = 0.5 * (feet[:, :, 0].max(axis=0) + feet[:, :, 0].min(axis=0))
     np.testing.assert_allclose(centre_x, GEOM.hips[:, 0], atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["ground", "pitch"])
+def test_eq3_rotation_modes(mode):
+    # "ground" rotates by the ground angle relative to the body (the commanded posture, 0
+    # without position control); "pitch" rotates by the filtered pitch once a slope is
+    # recognised (Fig 7 literally)
+    prm = GaitParams(rotation=mode)
+    sw = ControlSwitches(impedance=False, position_control=False)
+    ctrl = TrotController(params=prm, switches=sw)
+    pitch = math.radians(15.0)
+    ts, _, feet, _ = run(ctrl, 4.0, pitch=pitch)
+    st = ctrl.state
+    assert st.target_slope_rad != 0.0
+    rot = 0.0 if mode == "ground" else ctrl.recognizer.pitch_filtered
+    assert st.rotation_rad == rot
+    # the last foot targets are the nominal ellipse rotated by that angle about its centre
+    t = ts[-1]
+    theta = 2 * math.pi * t / prm.period_s + TROT_PHASE
+    ex, ez = tr.rotate_trajectory(0.5 * prm.stride_m * np.sin(theta),
+                                  0.5 * prm.foot_height_m * np.cos(theta), rot)
+    np.testing.assert_allclose(feet[-1][:, 0], GEOM.hips[:, 0] + ex, atol=1e-15)
+    np.testing.assert_allclose(feet[-1][:, 2],
+                               -(prm.initial_position_m - GEOM.foot_radius_m) + ez, atol=1e-15)
+    if mode == "pitch":
+        assert rot == pytest.approx(pitch, abs=math.radians(0.5))
 
 
 def test_position_control_bends_the_fore_legs_and_shifts_the_hind_legs():
