@@ -315,8 +315,11 @@ def lost_result(spec: EvalSpec, genes: Sequence[float], reason: str) -> EvalResu
 
 # -- worker processes ----------------------------------------------------------------------------
 def init_worker(spec: EvalSpec | None, parent_pid: int) -> None:
-    """Pool initializer: leave Ctrl-C to the parent, exit if the parent dies, build the env."""
+    """Pool initializer: leave Ctrl-C to the parent, die on SIGTERM (a forked worker inherits the
+    CLI's SIGTERM handler, which would turn terminate() into a KeyboardInterrupt that the pool
+    survives), exit if the parent dies, build the env."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
     if spec is not None:
         try:

@@ -261,3 +261,28 @@ def test_an_env_that_always_raises_exits_1(tmp_path):
     proc = run_evolve("run", path, "--out", tmp_path / "out")
     assert proc.returncode == 1
     assert "every evaluation raised, e.g. RuntimeError: injected fault" in proc.stderr
+
+
+def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(evolve_command() + ["run", str(SMOKE), "--out", str(out), *LONGER],
+                            cwd=REPO, env=subprocess_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out / "checkpoints" / "gen-0001.pkl").exists():
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    time.sleep(0.2)
+    workers = _children(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, stderr = proc.communicate(timeout=15)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    assert f"continue with: evolve resume {out}" in stderr
+    assert "Traceback" not in stderr  # workers die quietly (not by the CLI's SIGTERM handler)
+    assert workers and not any(_alive(w) for w in workers)
+    resumed = run_evolve("resume", out)
+    assert resumed.returncode == 0, resumed.stderr
+    assert len(list(csv.DictReader((out / "logbook.csv").open()))) == 4
