@@ -18,12 +18,14 @@ ga:
   generations: 30
   population: 16
   crossover_prob: 0.9
-  mutation_prob: 0.1
+  mutation_prob: 1.0
+  gene_mutation_prob: 0.1
   crossover_eta: 15.0
   mutation_eta: 20.0
   tournament_size: 3
   elitism: 1
   hall_of_fame: 5
+  reuse_fitness: true
 seed: 1
 workers: 2
 backend: process

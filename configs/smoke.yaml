@@ -18,7 +18,8 @@ ga:
   generations: 2
   population: 4
   crossover_prob: 0.9
-  mutation_prob: 0.1
+  mutation_prob: 1.0
+  gene_mutation_prob: 0.1
   tournament_size: 2
   elitism: 1
   hall_of_fame: 3

@@ -19,13 +19,15 @@ fitness: S_t          # Eq (4): S_theta + S_vmin + S_vmax
 ga:
   generations: 30     # Table I (generation 1 is the random initial population)
   population: 16      # Table I
-  crossover_prob: 0.9 # Table I: a pair is mated by bounded SBX
-  mutation_prob: 0.1  # Table I: an individual is mutated by bounded polynomial mutation
+  crossover_prob: 0.9 # Table I: a pair is mated by bounded simulated binary crossover
+  mutation_prob: 1.0  # every offspring goes through bounded polynomial mutation, and
+  gene_mutation_prob: 0.1  # each of its genes is perturbed with Table I's probability 0.1
   crossover_eta: 15.0
   mutation_eta: 20.0
   tournament_size: 3
   elitism: 1
   hall_of_fame: 5
+  reuse_fitness: true
 seed: 1
 workers: 2
 backend: process

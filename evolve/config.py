@@ -218,10 +218,11 @@ class GAConfig(_Model):
     population: _int(2) = 16
     #: probability that a pair is mated by bounded SBX (Table I: 0.9)
     crossover_prob: Probability = 0.9
-    #: probability that an individual is mutated by bounded polynomial mutation (Table I: 0.1)
-    mutation_prob: Probability = 0.1
-    #: probability that each gene of a mutated individual is perturbed; None: 1 / number of genes
-    gene_mutation_prob: Probability | None = None
+    #: probability that an offspring goes through mutation (DEAP's mutpb)
+    mutation_prob: Probability = 1.0
+    #: probability that each gene of an offspring going through mutation is perturbed by bounded
+    #: polynomial mutation (DEAP's indpb): Table I's "mutation probability 0.1", read per gene
+    gene_mutation_prob: Probability = 0.1
     #: SBX distribution index (larger: children closer to the parents)
     crossover_eta: PositiveReal = 15.0
     #: polynomial mutation distribution index
@@ -231,6 +232,10 @@ class GAConfig(_Model):
     elitism: _int(0) = 1
     #: individuals kept in the hall of fame
     hall_of_fame: _int(1) = 5
+    #: an offspring identical to a genome already evaluated in this run takes over its result
+    #: instead of running the episode again (the fitness is a deterministic function of the genes:
+    #: the reset seed is fixed per run); the logbook counts these as ``reused``, not ``evals``
+    reuse_fitness: bool = True
 
     @model_validator(mode="after")
     def _fits_population(self) -> GAConfig:
@@ -282,16 +287,9 @@ class RunConfig(_Model):
     def gene_names(self) -> tuple[str, ...]:
         return tuple(self.genes)
 
-    @property
-    def gene_mutation_prob(self) -> float:
-        p = self.ga.gene_mutation_prob
-        return 1.0 / len(self.genes) if p is None else p
-
     def resolved(self) -> dict:
         """Every setting explicit, as plain data (what ``config.yaml`` in a run holds)."""
-        data = self.model_dump(mode="json")
-        data["ga"]["gene_mutation_prob"] = self.gene_mutation_prob
-        return data
+        return self.model_dump(mode="json")
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.resolved(), sort_keys=False)

@@ -102,7 +102,8 @@ def summary(run_dir: Path) -> str:
            f"seed {config.get('seed')}, {done}/{total} generations, {state}", ""]
     if rows:
         gene_cols = [c for c in rows[0] if c.startswith("best_")]
-        out.append(format_table(rows, ["gen", "evals", "failed", "min", "mean", "max", "std",
+        out.append(format_table(rows, ["gen", "evals", "reused", "failed", "min", "mean", "max",
+                                       "std",
                                        *gene_cols, "wall_s", "evals_per_s"]))
         out.append("")
         walls = sum(r["wall_s"] for r in rows)

@@ -18,7 +18,8 @@ Run directory::
 
     config.yaml          the resolved config (every setting explicit)
     versions.json        python, mujoco, gymnasium, deap, numpy, this package; config fingerprint
-    logbook.csv          per generation: evals, failed, min/mean/max/std fitness, best genes, wall
+    logbook.csv          per generation: evals, reused, failed, min/mean/max/std fitness, best
+                         genes, wall seconds
     hall_of_fame.json    the best distinct genomes, with their score breakdowns
     best.json            the best genome, its full action, score breakdown, env and reset seed
     fitness.png          best and mean fitness per generation
@@ -30,6 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
 import json
 import logging
@@ -43,7 +45,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime
 from functools import partial
 from pathlib import Path
@@ -60,9 +62,13 @@ log = logging.getLogger("evolve")
 
 CHECKPOINT_FORMAT = 1
 CHECKPOINT_DIR = "checkpoints"
-#: packages whose version must match for a checkpoint to be resumed (they decide the results)
-RESULT_PACKAGES = ("hunter", "deap", "mujoco", "gymnasium", "numpy")
+#: versions that must match for a checkpoint to be resumed (they decide the results); with an
+#: editable install the version of hunter never changes, so its sources are hashed as well
+RESULT_PACKAGES = ("hunter", "hunter_env_source", "evolve_source", "deap", "mujoco", "gymnasium",
+                   "numpy")
 TIMING_COLUMNS = ("wall_s", "evals_per_s")
+#: results that the genes determine (an error or a lost worker may be transient: not reused)
+REUSABLE = ("ok", "unstable", "nonfinite")
 
 
 class RunError(RuntimeError):
@@ -80,8 +86,27 @@ def versions() -> dict[str, str]:
             out[package] = version(package)
         except PackageNotFoundError:
             out[package] = "not installed"
+    for package in ("hunter_env", "evolve"):
+        out[f"{package}_source"] = source_hash(package)
     out["platform"] = platform.platform()
     return out
+
+
+def source_hash(package: str) -> str:
+    """A short hash of a package's Python sources and model files (what an editable install
+    changes without changing the version number)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(package)
+    if spec is None or spec.origin is None:
+        return "not installed"
+    root = Path(spec.origin).parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if path.suffix in (".py", ".xml") and "__pycache__" not in path.parts:
+            digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
 
 
 # -- files ----------------------------------------------------------------------------------------
@@ -152,10 +177,13 @@ class GAState:
     random_state: Any
     evaluations: int = 0
     failures: int = 0
+    #: genes -> (generation, result) of each evaluation whose outcome is a property of the genes
+    #: (see REUSABLE), for ``ga.reuse_fitness``
+    known: dict = field(default_factory=dict)
 
 
 def logbook_header(gene_names) -> list[str]:
-    return (["gen", "evals", "failed", "min", "mean", "max", "std"]
+    return (["gen", "evals", "reused", "failed", "min", "mean", "max", "std"]
             + [f"best_{n}" for n in gene_names] + list(TIMING_COLUMNS))
 
 
@@ -163,13 +191,21 @@ def checkpoint_path(run_dir: Path, generation: int) -> Path:
     return Path(run_dir) / CHECKPOINT_DIR / f"gen-{generation:04d}.pkl"
 
 
-def save_checkpoint(run_dir: Path, state: GAState, config: RunConfig) -> Path:
+def result_versions() -> dict[str, str]:
+    """The versions that decide results (:data:`RESULT_PACKAGES`), as of now."""
+    return {k: v for k, v in versions().items() if k in RESULT_PACKAGES}
+
+
+def save_checkpoint(run_dir: Path, state: GAState, config: RunConfig,
+                    code_versions: dict[str, str]) -> Path:
+    """``code_versions``: :func:`result_versions` taken when the run (or resume) started, i.e.
+    of the code the workers imported."""
     path = checkpoint_path(run_dir, state.generation)
     path.parent.mkdir(exist_ok=True)
     payload = {
         "format": CHECKPOINT_FORMAT,
         "fingerprint": config.fingerprint(),
-        "versions": {k: v for k, v in versions().items() if k in RESULT_PACKAGES},
+        "versions": dict(code_versions),
         "state": state,
     }
     atomic_write(path, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
@@ -257,7 +293,8 @@ def format_duration(seconds: float) -> str:
 def progress_line(record: dict, generations: int, elapsed_s: float, left_s: float) -> str:
     width = len(str(generations))
     return (f"gen {record['gen']:>{width}}/{generations}  best {record['max']:.6g}  "
-            f"mean {record['mean']:.6g}  evals {record['evals']}  failed {record['failed']}  "
+            f"mean {record['mean']:.6g}  evals {record['evals']}  reused {record['reused']}  "
+            f"failed {record['failed']}  "
             f"{record['evals_per_s']:.2f} evals/s  elapsed {format_duration(elapsed_s)}  "
             f"left ~{format_duration(left_s)}")
 
@@ -285,10 +322,10 @@ def evolve(config: RunConfig, run_dir: Path, backend: backends.Backend,
     None), checkpointing each; ``stop_after``: stop once that generation is done (tests)."""
     spec = EvalSpec.from_config(config)
     ga = config.ga
-    tb = toolbox.build_toolbox(
-        spec.space, ga, spec, gene_mutation_prob=config.gene_mutation_prob,
-        map_fn=partial(backend.map, on_lost=partial(fitness.lost_result, spec)))
+    map_fn = partial(backend.map, on_lost=partial(fitness.lost_result, spec))
+    tb = toolbox.build_toolbox(spec.space, ga, spec, map_fn=map_fn)
     stats = toolbox.make_statistics()
+    code_versions = result_versions()
     if state is None:
         random.seed(derive_seed(config.seed, "ga"))
         logbook = tools.Logbook()
@@ -308,29 +345,40 @@ def evolve(config: RunConfig, run_dir: Path, backend: backends.Backend,
             offspring = tb.select(state.population, ga.population - ga.elitism)
             offspring = algorithms.varAnd(offspring, tb, ga.crossover_prob, ga.mutation_prob)
         invalid = [ind for ind in offspring if not ind.fitness.valid]
-        genes_list = [list(ind) for ind in invalid]
-        results = tb.map(tb.evaluate, genes_list)
-        for ind, res in zip(invalid, results, strict=True):
-            ind.fitness.values = (res.fitness,)
-            ind.score, ind.status, ind.generation = res.score, res.status, gen
-        failed = _log_failures(gen, genes_list, results, spec)
+        keys = [tuple(ind) for ind in invalid]
+        # with reuse_fitness each distinct genome is simulated once per run; without, every
+        # offspring whose genes changed is (as in DEAP's eaSimple)
+        todo = ([k for k in dict.fromkeys(keys) if k not in state.known] if ga.reuse_fitness
+                else keys)
+        results = tb.map(tb.evaluate, [list(k) for k in todo])
+        failed = _log_failures(gen, todo, results, spec)
         if len(results) >= 2 and all(r.status == "error" for r in results):
             raise RunError(f"generation {gen}: every evaluation raised, e.g. {results[0].reason}; "
                            "this is a problem of the env or its kwargs, not of individuals")
+        if ga.reuse_fitness:
+            fresh = {k: (gen, r) for k, r in zip(todo, results, strict=True)}
+            outcome = [fresh[k] if k in fresh else state.known[k] for k in keys]
+            state.known.update({k: v for k, v in fresh.items() if v[1].status in REUSABLE})
+        else:
+            outcome = [(gen, r) for r in results]
+        for ind, (found, res) in zip(invalid, outcome, strict=True):
+            ind.fitness.values = (res.fitness,)
+            ind.score, ind.status, ind.generation = res.score, res.status, found
         population = elites + offspring
         state.hall_of_fame.update(population)
         best = tools.selBest(population, 1)[0]
         wall = time.perf_counter() - t0
-        record = {"gen": gen, "evals": len(invalid), "failed": failed,
+        record = {"gen": gen, "evals": len(todo), "reused": len(invalid) - len(todo),
+                  "failed": failed,
                   **{k: float(v) for k, v in stats.compile(population).items()},
                   **{f"best_{k}": v for k, v in spec.space.gene_dict(best).items()},
-                  "wall_s": wall, "evals_per_s": len(invalid) / wall if wall > 0 else 0.0}
+                  "wall_s": wall, "evals_per_s": len(todo) / wall if wall > 0 else 0.0}
         state.logbook.record(**record)
         state.generation, state.population = gen, population
         state.random_state = random.getstate()
-        state.evaluations += len(invalid)
+        state.evaluations += len(todo)
         state.failures += failed
-        save_checkpoint(run_dir, state, config)
+        save_checkpoint(run_dir, state, config, code_versions)
         write_outputs(run_dir, config, spec, state)
         walls = [row["wall_s"] for row in state.logbook]
         left = (ga.generations - gen) * (sum(walls) / len(walls))
@@ -425,7 +473,7 @@ def prepare_resume(run_dir: Path, force: bool = False, **runtime: Any) \
                         f"{payload['fingerprint']}, but {run_dir}/config.yaml gives "
                         f"{config.fingerprint()}); a run can only be resumed with the config it "
                         "started with (workers and backend may change)")
-    now = {k: v for k, v in versions().items() if k in RESULT_PACKAGES}
+    now = result_versions()
     changed = {k: (payload["versions"].get(k), now.get(k)) for k in RESULT_PACKAGES
                if payload["versions"].get(k) != now.get(k)}
     if changed and not force:

@@ -31,8 +31,9 @@ def test_valid_config_round_trips_through_its_resolved_yaml():
     again = validate_config(load_yaml(config.to_yaml()))
     assert again.resolved() == config.resolved()
     assert again.fingerprint() == config.fingerprint()
-    assert config.gene_mutation_prob == 0.25  # None -> 1 / 4 genes, written out explicitly
-    assert load_yaml(config.to_yaml())["ga"]["gene_mutation_prob"] == 0.25
+    resolved = load_yaml(config.to_yaml())  # defaults written out explicitly
+    assert resolved["ga"]["gene_mutation_prob"] == 0.1 and resolved["ga"]["mutation_prob"] == 0.3
+    assert resolved["ga"]["reuse_fitness"] is True and resolved["start_method"] is None
 
 
 @pytest.mark.parametrize(("changes", "path", "words"), [
@@ -156,7 +157,9 @@ def test_shipped_configs_are_valid_and_match_table_1():
     yaw = load_config(REPO / "configs" / "yaw.yaml")
     assert yaw.env.id == "HunterSlope-v0" and yaw.fitness == "S_t" and yaw.workers == 2
     assert (yaw.ga.generations, yaw.ga.population) == (30, 16)
-    assert (yaw.ga.crossover_prob, yaw.ga.mutation_prob) == (0.9, 0.1)
+    # Table I: crossover 0.9 per pair; mutation 0.1 per gene, every offspring going through it
+    assert (yaw.ga.crossover_prob, yaw.ga.mutation_prob, yaw.ga.gene_mutation_prob) == \
+        (0.9, 1.0, 0.1)
     assert {k: (g.low, g.high) for k, g in yaw.genes.items()} == {
         "stride_m": (0.065, 0.085), "foot_height_m": (0.03, 0.06),
         "initial_position_m": (0.44, 0.45), "bending_m": (0.11, 0.14)}

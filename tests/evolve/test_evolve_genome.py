@@ -60,8 +60,7 @@ def test_derived_seeds_are_deterministic_and_distinct_per_stream():
 def _toolbox(**ga):
     config = validate_config(fake_config(ga=ga))
     spec = fitness.EvalSpec.from_config(config)
-    return toolbox.build_toolbox(spec.space, config.ga, spec,
-                                 gene_mutation_prob=config.gene_mutation_prob), spec
+    return toolbox.build_toolbox(spec.space, config.ga, spec), spec
 
 
 def test_variation_never_leaves_the_bounds():

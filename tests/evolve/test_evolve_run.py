@@ -87,7 +87,8 @@ def test_files_of_a_run(reference):
     assert [int(r["gen"]) for r in rows] == [1, 2, 3, 4]
     assert int(rows[0]["evals"]) == 8  # the whole initial population
     assert sum(int(r["evals"]) for r in rows) == state.evaluations
-    assert all(0 < int(r["evals"]) <= 7 for r in rows[1:])  # elitism 1: at most 7 new
+    # elitism 1: at most 7 new individuals, each simulated or (an identical genome) reused
+    assert all(int(r["evals"]) + int(r["reused"]) <= 7 for r in rows[1:])
     maxima = [float(r["max"]) for r in rows]
     assert maxima == sorted(maxima)  # elitism: the best never gets worse
     best = json.loads((run_dir / "best.json").read_text())
@@ -103,8 +104,9 @@ def test_files_of_a_run(reference):
     assert [e["rank"] for e in hof] == [1, 2, 3]
     assert [e["fitness"] for e in hof] == sorted((e["fitness"] for e in hof), reverse=True)
     versions = json.loads((run_dir / "versions.json").read_text())
-    assert {"python", "mujoco", "gymnasium", "deap", "hunter", "config_fingerprint"} <= \
-        set(versions)
+    assert {"python", "mujoco", "gymnasium", "deap", "hunter", "config_fingerprint",
+            "hunter_env_source", "evolve_source"} <= set(versions)
+    assert versions["hunter_env_source"] == run.source_hash("hunter_env") != "not installed"
     assert len(lines) == 4 and lines[0].startswith("gen 1/4  best ")
     assert "evals/s" in lines[0] and "left ~" in lines[0]
     assert "run complete: 4 generations" in (run_dir / "run.log").read_text()
@@ -180,3 +182,21 @@ def test_checkpoint_pickles_only_plain_state(reference):
     raw = pickle.loads(run.checkpoint_path(run_dir, 1).read_bytes())
     assert set(raw) == {"format", "fingerprint", "versions", "state"}
     assert set(raw["versions"]) == set(run.RESULT_PACKAGES)
+
+
+def test_reusing_the_fitness_of_identical_genomes_changes_nothing_but_the_cost(tmp_path):
+    # no mutation, always crossover: the population collapses and clones appear
+    ga = {"generations": 6, "crossover_prob": 1.0, "mutation_prob": 0.0, "tournament_size": 3}
+    on, _ = start(tmp_path, "on", ga={**ga, "reuse_fitness": True})
+    off, _ = start(tmp_path, "off", ga={**ga, "reuse_fitness": False})
+
+    def trajectory(state):
+        return ([(list(i), i.fitness.values) for i in state.population],
+                [(list(i), i.fitness.values) for i in state.hall_of_fame],
+                [(r["min"], r["mean"], r["max"], r["std"]) for r in state.logbook])
+
+    assert trajectory(on) == trajectory(off)
+    reused = sum(r["reused"] for r in on.logbook)
+    assert reused > 0 and sum(r["reused"] for r in off.logbook) == 0
+    assert on.evaluations + reused == off.evaluations
+    assert len(on.known) == on.evaluations  # one entry per distinct genome simulated
