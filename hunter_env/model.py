@@ -5,10 +5,11 @@ parameters of the feet *and* the ground from one :class:`ContactParams` (so MuJo
 two different solrefs), and sets the physics timestep.
 
 Contact mapping (model card, "Ground contact"): the paper gives a ground-foot spring
-k = 2000 kN/m and damper c = 1.0 kN s/m. MuJoCo's soft contact is mass-normalised: with
-``solref = (timeconst, dampratio)`` the penetration r obeys r'' + (2/tau) r' + 1/(tau zeta)^2 r = 0.
-We require that dynamics to equal the paper's spring-damper carrying the load of one trot stance
-foot, m = total mass / 2 = 12 kg: omega = sqrt(k/m), zeta = c / (2 sqrt(k m)), tau = 1/(zeta omega).
+k = 2000 kN/m and damper c = 1.0 kN s/m. MuJoCo's soft contact is mass-normalised, so k cannot be
+entered in N/m; we choose solref's time constant so that the *static* stiffness a standing foot
+shows (load / penetration) equals the paper's spring, and use critical damping (dampratio 1),
+because the paper's damper on a trot stance load (damping ratio 0.10) makes the feet bounce and
+the trot fall in MuJoCo.
 """
 
 from __future__ import annotations
@@ -32,40 +33,63 @@ COLLISION_GEOMS = (*(f"{leg}_foot" for leg in LEGS), *(f"{leg}_knee_collision" f
 DEFAULT_TIMESTEP = 0.002
 
 
+#: the paper's ground contact (Sec II.C): spring, damper, dynamic and static friction
+PAPER_GROUND_STIFFNESS_N_PER_M = 2.0e6
+PAPER_GROUND_DAMPING_N_S_PER_M = 1.0e3
+PAPER_DYNAMIC_FRICTION = 0.6
+PAPER_STATIC_FRICTION = 0.9
+#: MuJoCo's static contact stiffness for solref = (tau, 1) and constant impedance d, measured on
+#: HUNTER's standing feet: C(d) / tau^2 with C(0.99) = 315.3 N s^2/m (tests re-measure it; with
+#: an underdamped contact the standing feet keep bouncing and there is no static value to match).
+#: For another d we scale C by (1 - 0.99) 0.99^2 / ((1 - d) d^2), the soft constraint's static
+#: compliance; measured, that is 8 % stiff at d = 0.95.
+STATIC_STIFFNESS_CONSTANT_N_S2_PER_M = 315.3
+_CALIBRATION_IMPEDANCE = 0.99
+
+
+def paper_damping_ratio(load_mass_kg: float = 12.0) -> float:
+    """The damping ratio of the paper's spring and damper carrying ``load_mass_kg`` (default:
+    the load of one foot in a trot stance, half of 24 kg): c / (2 sqrt(k m)) = 0.10."""
+    return PAPER_GROUND_DAMPING_N_S_PER_M / (
+        2.0 * math.sqrt(PAPER_GROUND_STIFFNESS_N_PER_M * load_mass_kg))
+
+
 @dataclass(frozen=True)
 class ContactParams:
-    """Ground-foot contact in the paper's units, mapped onto MuJoCo's solref/solimp/friction."""
+    """Ground contact, mapped onto MuJoCo's solref/solimp/friction (model card, "Ground contact").
 
-    stiffness_n_per_m: float = 2.0e6
-    damping_n_s_per_m: float = 1.0e3
-    friction: float = 0.6
-    #: the foot's effective mass in the contact normal direction as MuJoCo sees it (kg)
-    load_mass_kg: float = 1.6
-    #: MuJoCo constraint impedance, constant over penetration (dmin = dmax)
-    impedance: float = 0.99
-    timeconst_s: float = 0.0126
+    ``stiffness_n_per_m`` is the *static* stiffness the contact shows under load (default: the
+    paper's 2000 kN/m spring); ``dampratio`` is MuJoCo's damping ratio of the penetration
+    dynamics (default 1, critical; the paper's damper would be 0.10, see the model card);
+    ``friction`` the one Coulomb coefficient (default: the paper's dynamic 0.6). The solref time
+    constant follows from the stiffness: tau = sqrt(C / k).
+    """
+
+    stiffness_n_per_m: float = PAPER_GROUND_STIFFNESS_N_PER_M
     dampratio: float = 1.0
+    friction: float = PAPER_DYNAMIC_FRICTION
+    #: MuJoCo constraint impedance, constant over penetration (dmin = dmax)
+    impedance: float = _CALIBRATION_IMPEDANCE
 
     def __post_init__(self) -> None:
-        for name in ("stiffness_n_per_m", "damping_n_s_per_m", "friction", "load_mass_kg"):
+        for name in ("stiffness_n_per_m", "dampratio", "friction"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"contact {name} must be a finite number > 0, got {value!r}")
         if not 0.0 < self.impedance < 1.0:
             raise ValueError(f"contact impedance must lie in (0, 1), got {self.impedance!r}")
 
     @property
-    def natural_frequency_rad_s(self) -> float:
-        return math.sqrt(self.stiffness_n_per_m / self.load_mass_kg)
-
-    @property
-    def damping_ratio(self) -> float:
-        return self.damping_n_s_per_m / (
-            2.0 * math.sqrt(self.stiffness_n_per_m * self.load_mass_kg))
+    def timeconst_s(self) -> float:
+        """solref[0]: the time constant giving ``stiffness_n_per_m`` statically at this
+        ``impedance``."""
+        d, d0 = self.impedance, _CALIBRATION_IMPEDANCE
+        c = STATIC_STIFFNESS_CONSTANT_N_S2_PER_M * ((1.0 - d0) * d0 * d0) / ((1.0 - d) * d * d)
+        return math.sqrt(c / self.stiffness_n_per_m)
 
     @property
     def solref(self) -> tuple[float, float]:
-        """MuJoCo (timeconst, dampratio) with the paper's natural frequency and damping ratio."""
+        """MuJoCo (timeconst, dampratio)."""
         return (self.timeconst_s, self.dampratio)
 
     @property

@@ -36,7 +36,7 @@
         <!-- Contact parameters of every collision geom: overwritten by hunter_env/model.py from
              ContactParams (same values here so the standalone scene.xml behaves the same). -->
         <geom group="3" contype="1" conaffinity="0" density="0" condim="3"
-              friction="0.6 0.005 0.0001" solref="0.0126 1" solimp="0.99 0.99 0.001 0.5 2"/>
+              friction="0.6 0.005 0.0001" solref="0.012555875118843767 1" solimp="0.99 0.99 0.001 0.5 2"/>
         <default class="foot">
           <geom type="sphere" size="0.02"/>
         </default>

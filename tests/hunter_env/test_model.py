@@ -138,7 +138,7 @@ def test_xml_contact_equals_contact_params_defaults():
 
 
 @pytest.mark.parametrize("contact", [ContactParams(), ContactParams(
-    friction=0.9, timeconst_s=0.02, dampratio=0.7, impedance=0.95)])
+    friction=0.9, stiffness_n_per_m=5.0e5, dampratio=0.7, impedance=0.95)])
 def test_robot_and_terrain_share_the_contact_parameters(contact):
     model = build_model("slope2", contact=contact)
     robot = [g for g in robot_geoms(model) if colliding(model, g)]  # feet, knees, trunk
@@ -166,6 +166,22 @@ def test_every_robot_geom_touching_the_ground_uses_the_ground_contact(flat):
         assert c.friction[0] == pytest.approx(cp.friction)
 
 
+@pytest.mark.parametrize("contact, rtol", [
+    (ContactParams(stiffness_n_per_m=5.0e5), 0.03),
+    (ContactParams(impedance=0.95), 0.10)])
+def test_static_contact_stiffness_follows_the_requested_one(contact, rtol):
+    # the calibration constant carries over to other stiffnesses and impedances
+    model = build_model("flat", contact=contact)
+    data = home(model)
+    for _ in range(1500):
+        mujoco.mj_step(model, data)
+    sensors = HunterSensors(model)
+    load = np.array(sensors.foot_forces_world(data)[:, 2])
+    pen = np.array([-data.contact[i].dist for i in range(data.ncon)])
+    assert data.ncon == 4 and np.all(load > 50.0)
+    np.testing.assert_allclose(load.sum() / pen.sum(), contact.stiffness_n_per_m, rtol=rtol)
+
+
 def test_static_contact_stiffness_is_the_papers_spring(flat):
     # the model card's mapping: timeconst chosen so that a standing foot's static penetration
     # equals the paper's 2000 kN/m spring under its load
@@ -184,11 +200,6 @@ def test_static_contact_stiffness_is_the_papers_spring(flat):
     np.testing.assert_allclose(load / pen, ContactParams().stiffness_n_per_m, rtol=0.02)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "ContactParams.stiffness_n_per_m and damping_n_s_per_m (the paper's spring and damper) do "
-    "not reach the model: solref returns the fixed (timeconst_s, dampratio), so changing the "
-    "paper-unit values has no effect (solref's docstring still claims the paper's natural "
-    "frequency and damping ratio)"))
 def test_contact_stiffness_in_paper_units_reaches_the_model():
     soft = build_model("flat", contact=ContactParams(stiffness_n_per_m=2.0e5))
     stiff = build_model("flat", contact=ContactParams())
@@ -198,7 +209,7 @@ def test_contact_stiffness_in_paper_units_reaches_the_model():
 
 @pytest.mark.parametrize("bad, name", [
     ({"friction": 0.0}, "friction"), ({"stiffness_n_per_m": -1.0}, "stiffness_n_per_m"),
-    ({"damping_n_s_per_m": math.nan}, "damping_n_s_per_m"), ({"impedance": 1.0}, "impedance"),
+    ({"dampratio": math.nan}, "dampratio"), ({"impedance": 1.0}, "impedance"),
     ({"impedance": 0.0}, "impedance"),
 ])
 def test_contact_params_reject_bad_values(bad, name):
