@@ -57,6 +57,8 @@ def validate_segments(segments: Iterable) -> tuple[Segment, ...]:
     for i, seg in enumerate(segments):
         if isinstance(seg, Segment):
             length, angle = seg.length_m, seg.angle_deg
+        elif isinstance(seg, (str, bytes)):
+            raise ValueError(f"course segment {i}: {seg!r} is not a pair (length_m, angle_deg)")
         else:
             try:
                 length, angle = (float(v) for v in seg)

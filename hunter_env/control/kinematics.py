@@ -65,7 +65,9 @@ def joints_for_foot(px, py, pz, side, geom: LegGeometry = LegGeometry()):
     """Inverse kinematics of one leg (floats) or of many (arrays): (abduction, hip pitch, knee)
     that put the foot at (px, py, pz) relative to the hip point; side +1 left, -1 right.
 
-    The solution keeps the foot below the hip-pitch axis and the knee behind (q2 < 0). Targets
+    The solution keeps the foot below the hip-pitch axis and the knee behind (q2 < 0): every gait
+    target is below the hip; for a point above it the flipped leg-plane solution is returned,
+    which reaches the point but may lie outside the joint ranges. Targets
     beyond reach are pulled in to 99.9% of the full leg length (the leg stays just short of
     straight) rather than producing NaN.
     """

@@ -181,9 +181,6 @@ def test_bad_segments_raise_value_error_naming_segment_and_rule(segments, patter
         Course(segments)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "validate_segments unpacks any iterable of two items, so a string segment such as '15' is "
-    "read character by character as (1.0, 5.0) instead of being rejected as not a pair"))
 def test_a_string_segment_is_not_a_pair():
     with pytest.raises(ValueError, match="segment 0"):
         validate_segments(["15"])
