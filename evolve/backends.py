@@ -133,10 +133,16 @@ class ProcessBackend(Backend):
         results: list[Any] = [None] * len(items)
         pending = set(range(len(items)))
         attempts = [0] * len(items)
+        broken_at_submit = 0
         while pending:
             futures = self._submit(fn, items, sorted(pending))
             if futures is None:  # the pool was found broken while submitting
+                broken_at_submit += 1
+                if broken_at_submit >= MAX_ATTEMPTS:
+                    raise WorkerCrashError(f"the worker processes die as they start "
+                                           f"({broken_at_submit} pools in a row)")
                 continue
+            broken_at_submit = 0
             broken = False
             remaining: set[Future] = set(futures)
             while remaining:

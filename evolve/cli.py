@@ -128,7 +128,14 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if outcome.stored_fitness is not None:
         same = fitness_matches(res.fitness, outcome.stored_fitness)
         print(f"best.json says {outcome.stored_fitness:.6g}: "
-              + ("identical" if same else "DIFFERENT (has the env changed since the run?)"))
+              + ("identical" if same else "DIFFERENT"))
+        if not same:
+            from evolve.run import result_versions
+
+            then, now = best.get("versions", {}), result_versions()
+            changed = [f"{k} {then[k]} -> now {now.get(k)}" for k in then if then[k] != now.get(k)]
+            print("  the code has changed since the run: " + "; ".join(changed) if changed else
+                  "  with the same code versions as the run: please report this (determinism)")
     for path in outcome.files:
         print(f"wrote {path}")
     return EXIT_OK
@@ -254,9 +261,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("\ninterrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - the last line of defence: say what, exit 1
+        from evolve.backends import WorkerCrashError
         from evolve.run import RunError
 
-        if isinstance(exc, RunError):
+        if isinstance(exc, (RunError, WorkerCrashError)):
             print(f"evolve: {exc}", file=sys.stderr)
         else:
             traceback.print_exc()

@@ -5,7 +5,9 @@ The loop (DEAP's ``eaSimple`` with elitism, generations counted from 1)::
     generation 1:  population = toolbox.population(n); evaluate all
     generation g:  elites    = the best ``elitism`` of generation g-1, unchanged
                    offspring = varAnd(select(population, n - elitism), cxpb, mutpb)
-                   evaluate the offspring whose genes changed; population = elites + offspring
+                   evaluate the offspring whose genes changed (a genome evaluated before in
+                   the run takes over its result: ``ga.reuse_fitness``)
+                   population = elites + offspring
 
 After generation g the checkpoint holds the population, hall of fame, logbook and the state of the
 ``random`` module *after* generation g, and resume starts at generation g + 1. (DEAP's checkpoint
@@ -248,7 +250,9 @@ def _entry(ind, spec: EvalSpec, rank: int | None = None) -> dict:
 
 
 def write_outputs(run_dir: Path, config: RunConfig, spec: EvalSpec, state: GAState,
-                  plot: bool = False) -> None:
+                  code_versions: dict[str, str], plot: bool = False) -> None:
+    """logbook.csv, hall_of_fame.json, best.json (with the code versions that computed it, so a
+    replay can tell when the env has changed since), and with ``plot`` fitness.png."""
     run_dir = Path(run_dir)
     header = logbook_header(config.gene_names)
     buf = io.StringIO()
@@ -272,6 +276,7 @@ def write_outputs(run_dir: Path, config: RunConfig, spec: EvalSpec, state: GASta
             "reset_seed": spec.reset_seed,
             "failure_fitness": spec.failure_fitness,
             "config_fingerprint": config.fingerprint(),
+            "versions": dict(code_versions),
         })
         write_json(run_dir / "best.json", best)
     if plot:
@@ -315,17 +320,47 @@ def _log_failures(gen: int, genes_list, results: list[EvalResult], spec: EvalSpe
     return failed
 
 
+def _evaluate(tb, invalid: list, state: GAState, reuse: bool, gen: int,
+              spec: EvalSpec) -> tuple[int, int]:
+    """Give each individual of ``invalid`` its fitness, score and status through the toolbox's
+    map/evaluate; returns (episodes simulated, failed ones among them).
+
+    With ``reuse``, each distinct genome is simulated once per run and its result looked up
+    afterwards (``state.known``); without, every individual is simulated, as in DEAP's
+    ``eaSimple``."""
+    keys = [tuple(ind) for ind in invalid]
+    todo = [k for k in dict.fromkeys(keys) if k not in state.known] if reuse else keys
+    results = tb.map(tb.evaluate, [list(k) for k in todo])
+    failed = _log_failures(gen, todo, results, spec)
+    if len(results) >= 2 and all(r.status in ("error", "lost") for r in results):
+        raise RunError(f"generation {gen}: every evaluation failed, e.g. {results[0].reason}; "
+                       "this is a problem of the env, its kwargs or the workers, not of "
+                       "individuals")
+    if reuse:
+        fresh = {k: (gen, r) for k, r in zip(todo, results, strict=True)}
+        outcome = [fresh[k] if k in fresh else state.known[k] for k in keys]
+        state.known.update({k: v for k, v in fresh.items() if v[1].status in REUSABLE})
+    else:
+        outcome = [(gen, r) for r in results]
+    for ind, (found, res) in zip(invalid, outcome, strict=True):
+        ind.fitness.values = (res.fitness,)
+        ind.score, ind.status, ind.generation = res.score, res.status, found
+    return len(todo), failed
+
+
 def evolve(config: RunConfig, run_dir: Path, backend: backends.Backend,
            state: GAState | None = None, stop_after: int | None = None,
-           progress: Callable[[str], None] = print_progress) -> GAState:
+           progress: Callable[[str], None] = print_progress,
+           code_versions: dict[str, str] | None = None) -> GAState:
     """Run generations ``state.generation + 1 .. config.ga.generations`` (all, if ``state`` is
-    None), checkpointing each; ``stop_after``: stop once that generation is done (tests)."""
+    None), checkpointing each; ``stop_after``: stop once that generation is done (tests);
+    ``code_versions``: :func:`result_versions` of the code the workers run (default: now)."""
     spec = EvalSpec.from_config(config)
     ga = config.ga
     map_fn = partial(backend.map, on_lost=partial(fitness.lost_result, spec))
     tb = toolbox.build_toolbox(spec.space, ga, spec, map_fn=map_fn)
     stats = toolbox.make_statistics()
-    code_versions = result_versions()
+    code_versions = code_versions or result_versions()
     if state is None:
         random.seed(derive_seed(config.seed, "ga"))
         logbook = tools.Logbook()
@@ -345,41 +380,22 @@ def evolve(config: RunConfig, run_dir: Path, backend: backends.Backend,
             offspring = tb.select(state.population, ga.population - ga.elitism)
             offspring = algorithms.varAnd(offspring, tb, ga.crossover_prob, ga.mutation_prob)
         invalid = [ind for ind in offspring if not ind.fitness.valid]
-        keys = [tuple(ind) for ind in invalid]
-        # with reuse_fitness each distinct genome is simulated once per run; without, every
-        # offspring whose genes changed is (as in DEAP's eaSimple)
-        todo = ([k for k in dict.fromkeys(keys) if k not in state.known] if ga.reuse_fitness
-                else keys)
-        results = tb.map(tb.evaluate, [list(k) for k in todo])
-        failed = _log_failures(gen, todo, results, spec)
-        if len(results) >= 2 and all(r.status == "error" for r in results):
-            raise RunError(f"generation {gen}: every evaluation raised, e.g. {results[0].reason}; "
-                           "this is a problem of the env or its kwargs, not of individuals")
-        if ga.reuse_fitness:
-            fresh = {k: (gen, r) for k, r in zip(todo, results, strict=True)}
-            outcome = [fresh[k] if k in fresh else state.known[k] for k in keys]
-            state.known.update({k: v for k, v in fresh.items() if v[1].status in REUSABLE})
-        else:
-            outcome = [(gen, r) for r in results]
-        for ind, (found, res) in zip(invalid, outcome, strict=True):
-            ind.fitness.values = (res.fitness,)
-            ind.score, ind.status, ind.generation = res.score, res.status, found
+        evals, failed = _evaluate(tb, invalid, state, ga.reuse_fitness, gen, spec)
         population = elites + offspring
         state.hall_of_fame.update(population)
         best = tools.selBest(population, 1)[0]
         wall = time.perf_counter() - t0
-        record = {"gen": gen, "evals": len(todo), "reused": len(invalid) - len(todo),
-                  "failed": failed,
+        record = {"gen": gen, "evals": evals, "reused": len(invalid) - evals, "failed": failed,
                   **{k: float(v) for k, v in stats.compile(population).items()},
                   **{f"best_{k}": v for k, v in spec.space.gene_dict(best).items()},
-                  "wall_s": wall, "evals_per_s": len(todo) / wall if wall > 0 else 0.0}
+                  "wall_s": wall, "evals_per_s": evals / wall if wall > 0 else 0.0}
         state.logbook.record(**record)
         state.generation, state.population = gen, population
         state.random_state = random.getstate()
-        state.evaluations += len(todo)
+        state.evaluations += evals
         state.failures += failed
         save_checkpoint(run_dir, state, config, code_versions)
-        write_outputs(run_dir, config, spec, state)
+        write_outputs(run_dir, config, spec, state, code_versions)
         walls = [row["wall_s"] for row in state.logbook]
         left = (ga.generations - gen) * (sum(walls) / len(walls))
         line = progress_line(record, ga.generations,
@@ -429,16 +445,18 @@ def _execute(config: RunConfig, run_dir: Path, state: GAState | None,
              backend: backends.Backend | None, stop_after: int | None,
              progress: Callable[[str], None]) -> GAState:
     spec = EvalSpec.from_config(config)
+    code_versions = result_versions()  # before the workers import the code
     with run_log(run_dir):
         log.info("run %s: %s, %d generations x %d individuals, %d %s worker(s), seed %d",
                  run_dir, config.env.id, config.ga.generations, config.ga.population,
                  config.workers, config.backend, config.seed)
         if backend is None:
             with backends.backend_for(config, spec) as owned:
-                state = evolve(config, run_dir, owned, state, stop_after, progress)
+                state = evolve(config, run_dir, owned, state, stop_after, progress,
+                               code_versions)
         else:
-            state = evolve(config, run_dir, backend, state, stop_after, progress)
-        write_outputs(run_dir, config, spec, state, plot=True)
+            state = evolve(config, run_dir, backend, state, stop_after, progress, code_versions)
+        write_outputs(run_dir, config, spec, state, code_versions, plot=True)
         if state.generation >= config.ga.generations:
             log.info("run complete: %d generations, %d evaluations (%d failed)",
                      state.generation, state.evaluations, state.failures)
@@ -494,7 +512,8 @@ def resume(run_dir: Path, force: bool = False, backend: backends.Backend | None 
     if state.generation >= config.ga.generations:
         progress(f"{run_dir}: already complete ({state.generation}/{config.ga.generations} "
                  "generations)")
-        write_outputs(run_dir, config, EvalSpec.from_config(config), state, plot=True)
+        write_outputs(run_dir, config, EvalSpec.from_config(config), state,
+                      load_checkpoint(list_checkpoints(run_dir)[-1][1])["versions"], plot=True)
         return state
     progress(f"resuming {run_dir} after generation {state.generation}/{config.ga.generations}")
     return _execute(config, Path(run_dir), state, backend, stop_after, progress)

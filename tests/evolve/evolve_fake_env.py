@@ -4,7 +4,8 @@
 Same action layout as ``hunter_env.env`` (names, bounds) and the same info keys, an analytic score
 with a known optimum, and fault injection: ``unstable_above`` / ``raise_above`` /
 ``crash_above`` map an action component to a threshold above which a step reports
-``sim_unstable``, raises, or kills its process; ``step_sleep_s`` makes episodes slow; ``noise``
+``sim_unstable``, raises, or kills its process; ``crash_on_init`` kills the process that builds
+the env; ``step_sleep_s`` makes episodes slow; ``noise``
 adds a reset-seed-dependent offset to S_theta (so a test can see which reset seed was used).
 """
 
@@ -45,7 +46,9 @@ class FakeHunterEnv(gym.Env):
     def __init__(self, course: str = "slope1", *, noise: float = 0.0,
                  unstable_above: dict | None = None, raise_above: dict | None = None,
                  crash_above: dict | None = None, step_sleep_s: float = 0.0,
-                 render_mode: str | None = None) -> None:
+                 crash_on_init: bool = False, render_mode: str | None = None) -> None:
+        if crash_on_init:
+            os._exit(18)
         if course not in ("flat", "slope1", "slope2"):
             raise ValueError(f"FakeHunterEnv argument course: unknown course {course!r}")
         if step_sleep_s < 0:

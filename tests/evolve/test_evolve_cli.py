@@ -217,6 +217,20 @@ def test_replay_reproduces_the_best_fitness_and_plots(smoke_run, tmp_path):
         assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"
 
 
+def test_replay_names_the_code_that_changed_since_the_run(smoke_run, tmp_path):
+    best = json.loads((smoke_run / "best.json").read_text())
+    now = best["versions"]["hunter_env_source"]
+    best["fitness"] += 1.0
+    best["versions"]["hunter_env_source"] = "0123456789ab"
+    path = tmp_path / "best.json"
+    path.write_text(json.dumps(best))
+    proc = run_evolve("replay", path)
+    assert proc.returncode == 0, proc.stderr
+    assert "DIFFERENT" in proc.stdout
+    assert f"the code has changed since the run: hunter_env_source 0123456789ab -> now {now}" \
+        in proc.stdout
+
+
 def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
     video = tmp_path / "best.mp4"
     proc = run_evolve("replay", smoke_run / "best.json", "--course", "flat", "--video", video,
@@ -260,7 +274,7 @@ def test_an_env_that_always_raises_exits_1(tmp_path):
         env={"kwargs": {"raise_above": {"stride_m": 0.0}}}, ga={"generations": 2}))
     proc = run_evolve("run", path, "--out", tmp_path / "out")
     assert proc.returncode == 1
-    assert "every evaluation raised, e.g. RuntimeError: injected fault" in proc.stderr
+    assert "every evaluation failed, e.g. RuntimeError: injected fault" in proc.stderr
 
 
 def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):

@@ -173,7 +173,7 @@ def test_diverging_individuals_get_the_failure_fitness_and_the_run_finishes(tmp_
 
 
 def test_an_env_that_always_raises_stops_the_run(tmp_path):
-    with pytest.raises(RunError, match="every evaluation raised, e.g. RuntimeError: injected"):
+    with pytest.raises(RunError, match="every evaluation failed, e.g. RuntimeError: injected"):
         start(tmp_path, "err", env={"kwargs": {"raise_above": {"stride_m": 0.0}}})
 
 
@@ -200,3 +200,9 @@ def test_reusing_the_fitness_of_identical_genomes_changes_nothing_but_the_cost(t
     assert reused > 0 and sum(r["reused"] for r in off.logbook) == 0
     assert on.evaluations + reused == off.evaluations
     assert len(on.known) == on.evaluations  # one entry per distinct genome simulated
+
+
+def test_workers_that_die_building_the_env_stop_the_run_with_a_clear_error(tmp_path):
+    with pytest.raises(RunError, match="every evaluation failed, e.g. the worker process died 3 "
+                                       "times"):
+        start(tmp_path, "crash", env={"kwargs": {"crash_on_init": True}})
