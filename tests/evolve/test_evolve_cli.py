@@ -212,7 +212,11 @@ def test_replay_reproduces_the_best_fitness_and_plots(smoke_run, tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert f"S_t = {best['fitness']:.6g} (ok)" in proc.stdout
     assert "identical" in proc.stdout
-    assert "3 env steps, 240 control steps" in proc.stdout  # 3 cycles of 0.8 s at 100 Hz
+    from hunter_env.control.gait import GaitParams
+    from hunter_env.simulation import DEFAULT_CONTROL_DT
+
+    per_cycle = round(GaitParams().period_s / DEFAULT_CONTROL_DT)  # one env step = one cycle
+    assert f"3 env steps, {3 * per_cycle} control steps" in proc.stdout
     for name in ("body_angles.png", "foot_trajectory.png"):
         assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"
 
@@ -244,7 +248,13 @@ def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
     import imageio.v2 as imageio
 
     frames = imageio.mimread(video)
-    assert len(frames) == 4 and frames[0].shape == (480, 640, 3)  # 1.6 s at 2 frames/s
+    from hunter_env.control.gait import GaitParams
+    from hunter_env.simulation import DEFAULT_CONTROL_DT
+
+    control_steps = 2 * round(GaitParams().period_s / DEFAULT_CONTROL_DT)  # 2 gait cycles
+    every = round(1.0 / (2 * DEFAULT_CONTROL_DT))  # a frame every 0.5 s of simulated time
+    assert len(frames) == -(-control_steps // every)  # frames at steps 1, 1 + every, ...
+    assert frames[0].shape == (480, 640, 3)
     bad = run_evolve("replay", smoke_run, "--course", "moon")
     assert bad.returncode == 2 and "unknown course 'moon'" in bad.stderr
 
