@@ -161,8 +161,8 @@ class Recorder:
         step = type(sim).control_step.__get__(sim)
         trace, every = self.trace, self.frame_every
 
-        def control_step() -> None:
-            step()
+        def control_step() -> str | None:
+            event = step()
             trace.time_s.append(sim.time)
             trace.rpy.append(tuple(float(a) for a in sim.rpy()))
             trace.foot_target.append(np.array(sim.controller.state.foot_target, dtype=float))
@@ -170,6 +170,7 @@ class Recorder:
             trace.trunk_x.append(sim.trunk_x)
             if every and len(trace.time_s) % every == 1 % every:
                 trace.frames.append(base.render())
+            return event
 
         sim.control_step = control_step
 

@@ -17,29 +17,25 @@ import sys
 import time
 
 from hunter_env.control.gait import ControlSwitches, GaitParams
-from hunter_env.simulation import HunterSim, SimConfig
+from hunter_env.simulation import FELL, HunterSim, SimConfig
 from hunter_env.terrain import COURSES
 
 
 def run(sim: HunterSim, seconds: float, viewer=None) -> dict:
     """Step ``sim`` for up to ``seconds`` of simulated time; the summary dict of the demo."""
     wall0 = time.perf_counter()
-    fell = False
     n = int(round(seconds / sim.config.control_dt))
-    for _ in range(n):
-        sim.control_step()
-        if viewer is not None:
-            if not viewer.is_running():
+    if viewer is None:
+        event = sim.run(n)
+    else:
+        event = None
+        for _ in range(n):
+            event = sim.control_step()
+            if not viewer.is_running() or event is not None:
                 break
             viewer.sync()
             time.sleep(max(0.0, sim.config.control_dt - 0.001))
-        if sim.unstable:
-            break
-        if sim.fell():
-            fell = True
-            break
-        if sim.reached_end():
-            break
+    fell = event == FELL
     wall = time.perf_counter() - wall0
     score = sim.tracker.breakdown()
     return {

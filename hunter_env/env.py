@@ -27,7 +27,15 @@ from hunter_env.control import trajectory as tr
 from hunter_env.control.gait import STAGES, ControlSwitches, GaitParams
 from hunter_env.model import DEFAULT_TIMESTEP, LEGS, ContactParams
 from hunter_env.score import ScoreParams
-from hunter_env.simulation import DEFAULT_CONTROL_DT, START_X, HunterSim, SimConfig
+from hunter_env.simulation import (
+    DEFAULT_CONTROL_DT,
+    FELL,
+    FINISHED,
+    START_X,
+    UNSTABLE,
+    HunterSim,
+    SimConfig,
+)
 from hunter_env.terrain import MAX_ANGLE_DEG, Course
 
 # -- action ------------------------------------------------------------------------------------
@@ -469,20 +477,16 @@ class HunterEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         sim = self.sim
         sim.set_params(self._gait(self.check_action(action)))
-        unstable = fell = success = False
-        for _ in range(self._control_steps):
-            sim.control_step()
-            if self.render_mode == "human":
+        if self.render_mode == "human":
+            event = None
+            for _ in range(self._control_steps):
+                event = sim.control_step()
                 self._sync_viewer()
-            if sim.unstable:
-                unstable = True
-                break
-            if sim.fell():
-                fell = True
-                break
-            if sim.reached_end():
-                success = True
-                break
+                if event is not None:
+                    break
+        else:
+            event = sim.run(self._control_steps)
+        unstable, fell, success = event == UNSTABLE, event == FELL, event == FINISHED
         reward = 0.0
         if not unstable:
             obs, score = observe(sim), score_info(sim)

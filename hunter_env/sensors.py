@@ -84,7 +84,9 @@ class HunterSensors:
     def foot_normal_forces(self, data: mujoco.MjData) -> list[float]:
         """The four feet's contact force along the trunk z axis (N), as floats: the input of
         the admittance (the z column of :meth:`foot_forces_body`)."""
-        return (data.cfrc_ext[self._feet, 3:6] @ data.xmat[self.trunk, 2::3]).tolist()
+        fx, fy, fz = data.cfrc_ext[self._feet, 3:6].T.tolist()
+        zx, zy, zz = data.xmat[self.trunk, 2::3].tolist()
+        return [a * zx + b * zy + c * zz for a, b, c in zip(fx, fy, fz, strict=True)]
 
     def contact_flags(self, data: mujoco.MjData) -> np.ndarray:
         forces = self.foot_forces_world(data)

@@ -16,7 +16,7 @@ import numpy as np
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
 from hunter_env.score import ScoreParams, ScoreTracker
-from hunter_env.sensors import HunterSensors
+from hunter_env.sensors import HunterSensors, quat_to_rpy
 from hunter_env.terrain import Course
 
 #: default control period (s): the controller runs at 100 Hz, the physics at 500 Hz
@@ -26,6 +26,8 @@ START_X = 0.30
 #: fall: trunk centre lower than this over the local terrain (m), or |roll|, |pitch| beyond
 FALL_HEIGHT_M = 0.22
 FALL_ANGLE_RAD = math.radians(50.0)
+#: the events that end an episode (HunterSim.event)
+UNSTABLE, FELL, FINISHED = "unstable", "fell", "finished"
 
 
 @dataclass(frozen=True)
@@ -61,6 +63,7 @@ class HunterSim:
         self.config = config or SimConfig()
         self.nsub = self.config.substeps()
         self.course = Course.from_spec(self.config.course)
+        self._goal_x = self.course.goal_x
         self.model = build_model(self.course, self.config.contact, self.config.physics_dt,
                                  self.config.trunk_mass_scale)
         self.data = mujoco.MjData(self.model)
@@ -102,12 +105,16 @@ class HunterSim:
         self.tracker.reset(0.0)
         self.unstable = False
         self.max_penetration_m = 0.0
-        #: live view of MuJoCo's warning counters (rebuilt here, so a pickled sim stays honest)
+        # live views into MjData, rebuilt at every reset (so an unpickled sim stays honest):
+        # reading through them skips MjData's attribute lookups at the control rate
         self._warnings = d.warning.number
+        self._no_warnings = bytes(self._warnings.nbytes)
+        self._qpos = d.qpos
+        self._quat = d.sensordata[self.sensors.quat]
         self._rpy = self._read_rpy()
 
     def _read_rpy(self) -> tuple[float, float, float]:
-        roll, pitch, yaw = self.sensors.rpy(self.data)
+        roll, pitch, yaw = quat_to_rpy(*self._quat.tolist())
         yaw = (yaw - self.yaw0 + math.pi) % (2.0 * math.pi) - math.pi
         return roll, pitch, yaw
 
@@ -123,15 +130,15 @@ class HunterSim:
 
     @property
     def trunk_x(self) -> float:
-        return float(self.data.qpos[0])
+        return float(self._qpos[0])
 
     def distance(self) -> float:
         """Distance travelled along the course surface since reset (m)."""
-        return self.course.arc_length(float(self.data.qpos[0])) - self.start_distance
+        return self.course.arc_length(float(self._qpos[0])) - self.start_distance
 
     def height_over_terrain(self) -> float:
-        q = self.data.qpos
-        return float(q[2]) - self.course.height_scalar(float(q[0]))
+        x, _, z = self._qpos[:3].tolist()
+        return z - self.course.height_scalar(x)
 
     def forward_velocity(self) -> float:
         """Trunk velocity along the course tangent under it (m/s)."""
@@ -140,33 +147,61 @@ class HunterSim:
         return float(v[0] * math.cos(ang) + v[2] * math.sin(ang))
 
     def fell(self) -> bool:
+        """Trunk centre below FALL_HEIGHT_M over the terrain, or |roll| or |pitch| beyond
+        FALL_ANGLE_RAD."""
         roll, pitch, _ = self._rpy
         return (self.height_over_terrain() < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
                 or abs(pitch) > FALL_ANGLE_RAD)
 
     def reached_end(self) -> bool:
+        """The trunk passed the course's goal (1 m onto its final segment)."""
         return self.trunk_x >= self.course.goal_x
+
+    def event(self) -> str | None:
+        """What ends an episode now: UNSTABLE, FELL, FINISHED, or None (checked in that order):
+        :attr:`unstable`, :meth:`fell`, :meth:`reached_end` in one read of the state."""
+        if self.unstable:
+            return UNSTABLE
+        x, _, z = self._qpos[:3].tolist()
+        roll, pitch, _ = self._rpy
+        if (z - self.course.height_scalar(x) < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
+                or abs(pitch) > FALL_ANGLE_RAD):
+            return FELL
+        if x >= self._goal_x:
+            return FINISHED
+        return None
 
     def warning_count(self) -> int:
         """MuJoCo warnings raised since the last reset (any kind: MuJoCo resets a diverged
         state silently, the counters are what tells)."""
         return int(self._warnings.sum())
 
-    # -- one control step -----------------------------------------------------------------------
-    def control_step(self) -> None:
-        """Sensors -> controller -> nsub physics steps; sets ``unstable`` on any MuJoCo warning
-        (a non-finite state raises MuJoCo's BADQPOS / BADQVEL / BADQACC warnings)."""
+    # -- control steps --------------------------------------------------------------------------
+    def control_step(self) -> str | None:
+        """Sensors -> controller -> nsub physics steps; returns :meth:`event` after it.
+
+        Sets ``unstable`` on any MuJoCo warning (a non-finite state raises MuJoCo's BADQPOS /
+        BADQVEL / BADQACC warnings, and MuJoCo resets a diverged state silently)."""
         d = self.data
         roll, pitch, yaw = self._rpy
         d.ctrl[:] = self.controller.step(self.config.control_dt, roll, pitch, yaw,
                                          self.sensors.foot_normal_forces(d))
         mujoco.mj_step(self.model, d, nstep=self.nsub)
-        if self._warnings.any():
+        if self._warnings.tobytes() != self._no_warnings:  # any counter above zero
             self.unstable = True
         if self.track_penetration and d.ncon:
             self.max_penetration_m = max(self.max_penetration_m, -float(d.contact.dist.min()))
         self._rpy = roll, pitch, yaw = self._read_rpy()
-        self.tracker.update(float(d.time), self.distance(), roll, pitch, yaw)
+        self.tracker.update(d.time, self.distance(), roll, pitch, yaw)
+        return self.event()
+
+    def run(self, control_steps: int) -> str | None:
+        """Up to ``control_steps`` control steps, stopping at the first event; returns it."""
+        for _ in range(control_steps):
+            event = self.control_step()
+            if event is not None:
+                return event
+        return None
 
 
 def replace_mass(params: GaitParams, mass_kg: float) -> GaitParams:
