@@ -9,10 +9,10 @@ env:
 genes:
   mass_kg:           {low: 5.0,    high: 40.0}
   stiffness_n_per_m: {low: 1500.0, high: 4500.0}
-# the trajectory of the paper's Sec III.E simulation, held fixed
+# the trajectory of the paper's Sec III.E simulation, held fixed, with the controller's default
+# foot height 0.03 m (the paper's 0.080 m falls in MuJoCo: README, "Deviations")
 fixed:
   stride_m: 0.082
-  # TODO(lead): set the flat-ground default foot height; 0.03 m for now (the env's default h_f)
   foot_height_m: 0.03
   initial_position_m: 0.445
   bending_m: 0.134
