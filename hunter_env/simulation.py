@@ -74,6 +74,9 @@ class HunterSim:
                                     self.config.control_dt, self.controller.params.start_ramp_s)
         #: record the deepest contact penetration (diagnostics; costs a little per step)
         self.track_penetration = False
+        #: called with the sim after every physics step when set (recordings); None: the
+        #: control step's physics steps run in one mj_step call
+        self.substep_hook = None
         self.reset()
 
     @property
@@ -186,7 +189,12 @@ class HunterSim:
         roll, pitch, yaw = self._rpy
         d.ctrl[:] = self.controller.step(self.config.control_dt, roll, pitch, yaw,
                                          self.sensors.foot_normal_forces(d))
-        mujoco.mj_step(self.model, d, nstep=self.nsub)
+        if self.substep_hook is None:
+            mujoco.mj_step(self.model, d, nstep=self.nsub)
+        else:  # the same steps one at a time, for recordings at the physics rate
+            for _ in range(self.nsub):
+                mujoco.mj_step(self.model, d)
+                self.substep_hook(self)
         if self._warnings.tobytes() != self._no_warnings:  # any counter above zero
             self.unstable = True
         if self.track_penetration and d.ncon:
