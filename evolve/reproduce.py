@@ -643,23 +643,24 @@ def claims(report: Report) -> None:
         return s["reached_end"] / s["runs"]
 
     y = r["yaw"]["settings"]
-    un, tu = y["untuned, Sec II controls"], y["GA-tuned, Sec II controls"]
+    # judged with all controls on: the condition configs/yaw.yaml tunes the trajectory under
+    un, tu = y["untuned, all controls"], y["GA-tuned, all controls"]
     add("Fig 4: with the untuned 2-D trajectory the robot cannot climb; its yaw grows",
         "reproduced" if frac(un) < 0.5 and un["Y_deg"] > 10 else
         ("partly" if frac(un) < 0.5 or un["Y_deg"] > 10 else "not reproduced"),
-        f"Sec II controls: reached end {un['reached_end']}/{un['runs']}, max yaw "
-        f"{un['Y_deg']:.1f} deg")
+        f"reached end {un['reached_end']}/{un['runs']}, max yaw {un['Y_deg']:.1f} deg")
     add("Fig 5: the GA-tuned trajectory reduces yaw and climbs",
-        "reproduced" if frac(tu) >= 0.5 and tu["Y_deg"] < un["Y_deg"] else
-        ("partly" if frac(tu) >= 0.5 or tu["Y_deg"] < un["Y_deg"] else "not reproduced"),
-        f"Sec II controls: reached end {tu['reached_end']}/{tu['runs']}, max yaw "
-        f"{tu['Y_deg']:.1f} deg (untuned {un['Y_deg']:.1f})")
+        "reproduced" if frac(tu) >= 0.5 and tu["Y_deg"] < 0.8 * un["Y_deg"] else
+        ("partly" if frac(tu) > frac(un) or tu["Y_deg"] < 0.8 * un["Y_deg"]
+         else "not reproduced"),
+        f"reached end {tu['reached_end']}/{tu['runs']} (untuned {un['reached_end']}/"
+        f"{un['runs']}), max yaw {tu['Y_deg']:.1f} deg (untuned {un['Y_deg']:.1f})")
     imp = r["impedance"]
     f = imp["found"]
-    close = abs(f["mass_kg"] - 18.43) / 18.43 < 0.2 and abs(
-        f["stiffness_n_per_m"] - 2857.54) / 2857.54 < 0.2
+    close = [abs(f["mass_kg"] - 18.43) / 18.43 < 0.2,
+             abs(f["stiffness_n_per_m"] - 2857.54) / 2857.54 < 0.2]
     add("Sec III.A: the impedance GA finds M 18.43 kg, K 2857.54 N/m, B 458.97 N s/m",
-        "reproduced" if close else "not reproduced",
+        "reproduced" if all(close) else ("partly" if any(close) else "not reproduced"),
         f"found M {f['mass_kg']:.2f} kg, K {f['stiffness_n_per_m']:.0f} N/m, B "
         f"{f['damping_n_s_per_m']:.0f} N s/m (within 20 % counts)")
     add("Sec III.A: the K sweep 2600-3400 N/m selects K = 3000 N/m",
@@ -704,12 +705,15 @@ def claims(report: Report) -> None:
         f"without it; shared {fmt(shared)}")
     f10 = r["fig10"]
     w, wo = f10["with compensation (beta 10)"], f10["without compensation"]
+    less_slip = 1.0 - w["slip_per_stance_m"] / wo["slip_per_stance_m"]
+    less_acc = 1.0 - w["peak_acc_m_s2"] / wo["peak_acc_m_s2"]
     add("Fig 10: the foot-height compensation reduces slip at touchdown",
-        "reproduced" if w["slip_per_stance_m"] < wo["slip_per_stance_m"] and w["peak_acc_m_s2"]
-        < wo["peak_acc_m_s2"] else ("partly" if w["slip_per_stance_m"] < wo["slip_per_stance_m"]
-                                    else "not reproduced"),
-        f"slip per stance {w['slip_per_stance_m'] * 1e3:.1f} vs {wo['slip_per_stance_m'] * 1e3:.1f}"
-        f" mm; peak |a_x| {w['peak_acc_m_s2']:.1f} vs {wo['peak_acc_m_s2']:.1f} m/s^2")
+        "reproduced" if less_slip >= 0.10 else (
+            "partly" if max(less_slip, less_acc) >= 0.05 else "not reproduced"),
+        f"slip per stance {w['slip_per_stance_m'] * 1e3:.2f} vs "
+        f"{wo['slip_per_stance_m'] * 1e3:.2f} mm ({100 * less_slip:+.0f} % less); peak |a_x| "
+        f"{w['peak_acc_m_s2']:.1f} vs {wo['peak_acc_m_s2']:.1f} m/s^2 ({100 * less_acc:+.0f} % "
+        "less); a 10 % reduction of slip counts")
     s2 = r["slope2"]
     add("Figs 15-18: with all controls it traverses slope 2 (15, -5, 10 deg)",
         "reproduced" if frac(s2) >= 0.75 else ("partly" if frac(s2) > 0 else "not reproduced"),

@@ -1,0 +1,71 @@
+"""evolve reproduce --quick: every table and figure is written, results.json is all finite."""
+
+import json
+import math
+import re
+import subprocess
+import sys
+
+import pytest
+
+EXPERIMENTS = ("yaw", "impedance", "ablation", "table2", "fig10", "slope2", "deviations")
+
+
+def numbers(value):
+    """Every number among the leaves of a JSON value."""
+    if isinstance(value, bool):
+        return []
+    if isinstance(value, (int, float)):
+        return [value]
+    if isinstance(value, dict):
+        return [n for v in value.values() for n in numbers(v)]
+    if isinstance(value, list):
+        return [n for v in value for n in numbers(v)]
+    return []
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "report"
+    run = subprocess.run([sys.executable, "-m", "evolve.cli", "reproduce", "--quick", "--out",
+                          str(out)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return out, run.stdout
+
+
+@pytest.mark.slow
+def test_every_figure_of_the_report_is_written(quick_report):
+    out, _ = quick_report
+    report = (out / "report.md").read_text()
+    figures = re.findall(r"!\[[^\]]*\]\(([^)]+\.png)\)", report)
+    assert len(figures) >= 9
+    for name in figures:
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, name
+    # every table has a header row, a rule and at least one row
+    tables = re.findall(r"^\|.*\|\n\|(?:---\|)+\n(?:\|.*\|\n)+", report, flags=re.M)
+    assert len(tables) >= 10
+
+
+@pytest.mark.slow
+def test_results_hold_finite_numbers_for_every_experiment(quick_report):
+    out, stdout = quick_report
+    results = json.loads((out / "results.json").read_text())
+    for key in EXPERIMENTS:
+        values = numbers(results[key])
+        assert len(values) >= 3, key
+        assert all(math.isfinite(v) for v in values), key
+    claims = results["claims"]
+    assert len(claims) == 11
+    assert {c["verdict"] for c in claims} <= {"reproduced", "partly", "not reproduced"}
+    for c in claims:  # every verdict is printed, and every claim carries its numbers
+        assert c["verdict"] in stdout and re.search(r"\d", c["numbers"])
+    assert results["meta"]["quick"] is True and results["meta"]["wall_s"] > 0
+
+
+def test_reproduce_refuses_a_non_empty_output_directory(tmp_path):
+    (tmp_path / "x").write_text("keep me")
+    run = subprocess.run([sys.executable, "-m", "evolve.cli", "reproduce", "--quick", "--out",
+                          str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "not empty" in run.stderr
+    assert (tmp_path / "x").read_text() == "keep me"
