@@ -7,13 +7,21 @@ and returns a list in input order::
     with make_backend("process", spec, workers=2) as backend:
         results = backend.map(partial(fitness.evaluate, spec), genes_list)
 
-``fn`` must be a picklable module-level callable (a ``functools.partial`` of one is fine). The
-process backend keeps one env per worker process (built by the pool initializer, reused by
+``fn`` must be a picklable module-level callable (a ``functools.partial`` of one is fine). Each
+worker process keeps one env (built when the worker starts, reused by
 :func:`evolve.fitness.evaluate`), so a backend is created once per run, not per generation.
 
-Adding an engine (issue 7, Dask): subclass :class:`Backend`, implement ``_start``, ``map`` and
-``close``, add it to :data:`BACKENDS` (and drop it from :data:`PLANNED_BACKENDS`); the config's
-``backend`` key accepts exactly the names in :data:`BACKENDS`.
+Engines (:data:`BACKENDS`; the config's ``backend`` accepts exactly these names):
+
+- "process": :class:`ProcessBackend`, a process pool on this machine;
+- "dask": ``evolve.dask_backend.DaskBackend``, the tasks of a dask.distributed cluster (a
+  ``LocalCluster`` or a running scheduler). Its module is imported only when it is chosen, so that
+  ``import evolve`` never imports dask; :func:`missing_requirement` tells, without importing it,
+  whether the optional packages it needs are installed (the config checks that).
+
+Adding an engine: subclass :class:`Backend`, implement ``_start``, ``map`` and ``close``, list it in
+:data:`BACKENDS` (and its optional packages in :data:`REQUIREMENTS`), its options in
+:func:`backend_for`.
 
 :func:`evaluate_genes` is the reusable evaluation path (the GA, ``evolve bench``): a list of
 genomes, N workers -> results and timings.
@@ -21,6 +29,8 @@ genomes, N workers -> results and timings.
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import logging
 import multiprocessing
 import os
@@ -45,6 +55,11 @@ class WorkerCrashError(RuntimeError):
     """Workers keep dying and no ``on_lost`` fallback was given."""
 
 
+class BackendStartError(RuntimeError):
+    """The workers cannot be reached or used as configured (an unreachable scheduler, workers
+    that run other code); the CLI reports it as bad input (exit 2)."""
+
+
 class Backend:
     """Runs ``fn(item)`` for many items in worker processes; a context manager."""
 
@@ -67,6 +82,11 @@ class Backend:
             self.close()
         else:  # an error or Ctrl-C: do not wait for evaluations nobody will read
             self.kill()
+
+    @property
+    def description(self) -> str:
+        """Where the evaluations run, for the user ("2 process worker(s)")."""
+        return f"{self.workers} {self.name} worker(s)"
 
     def _start(self) -> None:
         """Start the workers (they build their env once here)."""
@@ -207,24 +227,63 @@ def _terminate(executor: ProcessPoolExecutor) -> None:
             process.terminate()
 
 
-#: name -> class; the config's ``backend`` accepts exactly these names
-BACKENDS: dict[str, type[Backend]] = {"process": ProcessBackend}
-#: names reserved for engines that are planned but not built yet -> why they are refused
-PLANNED_BACKENDS: dict[str, str] = {"dask": "the Dask backend is planned in issue 7"}
+#: name -> the class, or "module:Class" for an engine whose module imports optional packages
+#: (imported by :func:`backend_class` when chosen); the config's ``backend`` accepts these names
+BACKENDS: dict[str, type[Backend] | str] = {
+    "process": ProcessBackend,
+    "dask": "evolve.dask_backend:DaskBackend",
+}
+#: name -> (the modules an engine needs beyond the base install, how to install them)
+REQUIREMENTS: dict[str, tuple[tuple[str, ...], str]] = {
+    "dask": (("dask", "distributed"),
+             'pip install -e ".[cluster]" in the hunter checkout (or pip install '
+             '"dask[distributed]>=2024.1")'),
+}
+
+
+def missing_requirement(name: str) -> str | None:
+    """Why backend ``name`` cannot be used here (its optional packages are not installed), or
+    None. Looks the modules up without importing them."""
+    modules, install = REQUIREMENTS.get(name, ((), ""))
+    absent = [m for m in modules if not _importable(m)]
+    if not absent:
+        return None
+    return (f"backend {name!r} needs {', '.join(modules)}, and {', '.join(absent)} "
+            f"{'is' if len(absent) == 1 else 'are'} not installed; install with: {install}")
+
+
+def _importable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a broken install, or sys.modules[module] without a spec
+        return False
+
+
+def backend_class(name: str) -> type[Backend]:
+    """The class of backend ``name`` (importing its module if it is listed as "module:Class")."""
+    try:
+        entry = BACKENDS[name]
+    except KeyError:
+        raise ValueError(f"unknown backend {name!r}; allowed: {', '.join(BACKENDS)}") from None
+    if isinstance(entry, str):
+        missing = missing_requirement(name)
+        if missing:
+            raise BackendStartError(missing)
+        module, _, attr = entry.partition(":")
+        entry = getattr(importlib.import_module(module), attr)
+    return entry
 
 
 def make_backend(name: str, spec: EvalSpec | None, workers: int, **options: Any) -> Backend:
-    """A backend by name; ``options`` are the class's own (``start_method`` for "process")."""
-    try:
-        cls = BACKENDS[name]
-    except KeyError:
-        raise ValueError(f"unknown backend {name!r}; allowed: {', '.join(BACKENDS)}") from None
-    return cls(spec, workers, **options)
+    """A backend by name; ``options`` are the class's own (``start_method`` for "process",
+    ``scheduler`` for "dask")."""
+    return backend_class(name)(spec, workers, **options)
 
 
 def backend_for(config, spec: EvalSpec) -> Backend:
     """The backend a config.RunConfig asks for."""
-    options = {"start_method": config.start_method} if config.backend == "process" else {}
+    options = {"process": {"start_method": config.start_method},
+               "dask": {"scheduler": config.scheduler}}.get(config.backend, {})
     return make_backend(config.backend, spec, config.workers, **options)
 
 

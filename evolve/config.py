@@ -34,13 +34,15 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    ValidationInfo,
+    field_validator,
     model_validator,
 )
 
 #: fitness keys the env reports in ``info`` (Eq (4))
 FITNESS_KEYS = ("S_t", "S_theta", "S_vmin", "S_vmax")
 #: config fields that change how a run is executed but never its results
-RUNTIME_FIELDS = ("workers", "backend", "start_method", "output_dir")
+RUNTIME_FIELDS = ("workers", "backend", "scheduler", "start_method", "output_dir")
 
 
 # -- errors -------------------------------------------------------------------------------------
@@ -251,15 +253,34 @@ class GAConfig(_Model):
 
 
 def _check_backend(name: str) -> str:
-    from evolve.backends import BACKENDS, PLANNED_BACKENDS
+    from evolve.backends import BACKENDS, missing_requirement
 
-    if name in BACKENDS:
-        return name
-    allowed = ", ".join(BACKENDS)
-    if name in PLANNED_BACKENDS:
-        raise ValueError(f"backend {name!r} is not available yet ({PLANNED_BACKENDS[name]}); "
-                         f"allowed: {allowed}")
-    raise ValueError(f"unknown backend {name!r}; allowed: {allowed}")
+    if name not in BACKENDS:
+        raise ValueError(f"unknown backend {name!r}; allowed: {', '.join(BACKENDS)}")
+    missing = missing_requirement(name)
+    if missing:
+        raise ValueError(missing)
+    return name
+
+
+#: the schemes of dask.distributed addresses
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+_ADDRESS_RE = re.compile(r"(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+)"
+                         r"(?::(?P<port>[0-9]{1,5}))?")
+
+
+def _check_scheduler(value: Any) -> str | None:
+    """A dask.distributed scheduler address ("tcp://host:8786", "host:8786"); "local" and None
+    mean a LocalCluster on this machine."""
+    if value is None or value == "local":
+        return None
+    match = _ADDRESS_RE.fullmatch(value) if isinstance(value, str) else None
+    if match is None or (match["scheme"] or "tcp") not in SCHEDULER_SCHEMES \
+            or not 0 < int(match["port"] or 8786) < 65536:
+        raise ValueError(f"not a scheduler address: allowed [{'|'.join(SCHEDULER_SCHEMES)}://]"
+                         "host[:port], e.g. tcp://10.0.0.5:8786, or null / 'local' for a "
+                         "LocalCluster on this machine")
+    return value
 
 
 class RunConfig(_Model):
@@ -279,9 +300,21 @@ class RunConfig(_Model):
     seed: _int(0, 2**63 - 1) = 0
     workers: _int(1, 512) = 2
     backend: Annotated[str, BeforeValidator(_check_backend)] = "process"
+    #: the dask backend's scheduler address (tcp://host:8786); None: a LocalCluster of
+    #: ``workers`` processes on this machine
+    scheduler: Annotated[str | None, BeforeValidator(_check_scheduler)] = None
     #: multiprocessing start method for the process backend; None: the platform default
     start_method: Literal["fork", "spawn", "forkserver"] | None = None
     output_dir: str = "runs"
+
+    @field_validator("scheduler")
+    @classmethod
+    def _scheduler_needs_dask(cls, value: str | None, info: ValidationInfo) -> str | None:
+        backend = info.data.get("backend")
+        if value is not None and backend is not None and backend != "dask":
+            raise ValueError(f"a scheduler address is an option of the dask backend, but backend "
+                             f"is {backend!r}; set backend: dask, or remove scheduler")
+        return value
 
     @property
     def gene_names(self) -> tuple[str, ...]:

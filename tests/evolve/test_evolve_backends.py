@@ -124,10 +124,9 @@ def test_evaluate_genes_reports_timings_and_works_under_spawn():
 
 
 def test_backend_registry_and_interface():
-    assert set(backends.BACKENDS) == {"process"}
-    assert "dask" in backends.PLANNED_BACKENDS
-    with pytest.raises(ValueError, match="unknown backend 'dask'"):
-        backends.make_backend("dask", None, 2)
+    assert set(backends.BACKENDS) == {"process", "dask"}
+    with pytest.raises(ValueError, match="unknown backend 'mpi'; allowed: process, dask"):
+        backends.make_backend("mpi", None, 2)
     backend = backends.make_backend("process", None, 3, start_method="fork")
     assert isinstance(backend, backends.Backend) and backend.workers == 3
     with pytest.raises(ValueError, match="workers must be >= 1"):

@@ -65,8 +65,6 @@ def test_valid_config_round_trips_through_its_resolved_yaml():
     ({"env": {"id": "no_such_module:Env-v0"}}, "env.id", ["cannot import 'no_such_module'"]),
     ({"env": {"kwargs": {"nosie": 1.0}}}, "env.kwargs.nosie",
      ["not an argument of", "did you mean 'noise'"]),
-    ({"backend": "dask"}, "backend",
-     ["'dask' is not available yet", "issue 7", "allowed: process"]),
     ({"backend": "mpi"}, "backend", ["unknown backend 'mpi'", "allowed: process"]),
     ({"workers": 0}, "workers", ["greater than or equal to 1"]),
     ({"seed": -1}, "seed", ["greater than or equal to 0"]),
@@ -188,7 +186,7 @@ def no_workers(monkeypatch):
     ({"ga": {"typo": 1}}, "ga.typo: unknown key"),
     ({"genes": {"stride_m": {"low": 0.01, "high": 0.08}}}, "genes.stride_m.low"),
     ({"env": {"kwargs": {"course": "moon"}}}, "env.kwargs: gym.make"),
-    ({"backend": "dask"}, "backend: backend 'dask' is not available yet"),
+    ({"backend": "mpi"}, "backend: unknown backend 'mpi'"),
 ])
 def test_cli_bad_config_exits_2_writes_nothing_starts_no_worker(tmp_path, capsys, no_workers,
                                                                 changes, expected):

@@ -1,0 +1,287 @@
+"""The "dask" backend: evaluations as the tasks of a dask.distributed cluster.
+
+Imported only when the dask backend is chosen (:func:`evolve.backends.backend_class`): importing
+evolve never imports dask. Needs the cluster extra, ``pip install -e ".[cluster]"``.
+
+Where the workers come from:
+
+- no scheduler address: a ``LocalCluster`` of ``workers`` worker *processes* with one thread each
+  (a MuJoCo env is not shared between threads, and the GIL would serialise threads), each under a
+  nanny that starts it again if it dies;
+- a scheduler address (``tcp://host:8786``): the workers of that running cluster (``workers`` is
+  then however many it has). A scheduler that does not answer within :data:`CONNECT_TIMEOUT_S`
+  is a :class:`~evolve.backends.BackendStartError`, and so are workers that cannot import this
+  package or run other versions of the code that decides results (they would give other
+  fitnesses).
+
+How evaluations are distributed: one task per genome, submitted together for a generation; the
+scheduler hands each worker one task at a time (one thread) and sends it the next as soon as it
+is done, so a fast worker takes more. Keys are unique (``pure=False``): the GA may evaluate
+identical genomes on purpose (``ga.reuse_fitness: false``) and Dask must not merge them into one
+task. Each worker builds its env once, as it joins: :class:`EnvPlugin` fills the same per-process
+cache that the process backend's initializer fills (:mod:`evolve.fitness`), and
+:func:`evolve.fitness.evaluate` reuses it.
+
+A lost worker (killed, crashed, its host gone) is handled by Dask: the scheduler runs its
+unfinished tasks again on the other workers (and recomputes finished results that only it held),
+while the nanny restarts it. A task that was running during three worker deaths is marked failed
+(``KilledWorker``: the LocalCluster's ``allowed-failures`` is set to match
+:data:`evolve.backends.MAX_ATTEMPTS`; a remote scheduler has its own setting) and its result is
+``on_lost(item, reason)``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import random
+import signal
+import threading
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import CancelledError
+from functools import partial
+from typing import Any
+
+import dask
+from dask.utils import funcname
+from distributed import Client, LocalCluster, WorkerPlugin
+from distributed.scheduler import KilledWorker
+
+from evolve import fitness
+from evolve.backends import MAX_ATTEMPTS, Backend, BackendStartError, WorkerCrashError
+from evolve.fitness import EvalSpec
+
+log = logging.getLogger("evolve")
+
+#: seconds to reach a scheduler before giving up
+CONNECT_TIMEOUT_S = 5.0
+#: the name the env plugin is registered under (a later run on the same cluster replaces it)
+PLUGIN_NAME = "evolve-env"
+
+#: held while this process's env is used: a worker started with several threads still runs one
+#: evaluation at a time (the env of :mod:`evolve.fitness` is one per process)
+_ENV_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def global_random_kept() -> Iterator[None]:
+    """Restore the state of Python's global ``random`` afterwards.
+
+    dask.distributed draws from it in this process (the in-process scheduler of a LocalCluster
+    picks the worker to fetch a result from with ``random.choice``; message compression samples
+    bytes with ``random.randint``), and DEAP's operators draw the GA's stream from it too: without
+    this, the GA's choices, and so the run, would depend on the backend."""
+    state = random.getstate()
+    try:
+        yield
+    finally:
+        random.setstate(state)
+
+
+def one_at_a_time(fn: Callable[[Any], Any], item: Any) -> Any:
+    """``fn(item)`` under this process's env lock (the task the workers run)."""
+    with _ENV_LOCK:
+        return fn(item)
+
+
+class EnvPlugin(WorkerPlugin):
+    """Builds the run's env in a worker process when the worker joins the cluster (or when the
+    plugin is registered), in :mod:`evolve.fitness`'s per-process cache.
+
+    ``ignore_sigint``: the worker leaves Ctrl-C to the main process (a LocalCluster's workers
+    share its terminal; the main process stops them), as the process backend's workers do."""
+
+    def __init__(self, spec: EvalSpec | None, ignore_sigint: bool = False) -> None:
+        self.spec = spec
+        self.ignore_sigint = ignore_sigint
+
+    def setup(self, worker) -> None:  # noqa: ARG002 - WorkerPlugin's signature
+        if self.ignore_sigint:
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+            except ValueError:  # not the worker's main thread: leave it
+                pass
+        if self.spec is None:
+            return
+        with _ENV_LOCK:
+            try:
+                fitness.worker_status(self.spec)
+            except Exception:  # noqa: BLE001, S110 - evaluate() reports it per individual
+                pass
+
+
+def code_versions() -> dict[str, str]:
+    """:func:`evolve.run.result_versions` of the process this runs in (a worker's)."""
+    from evolve.run import result_versions
+
+    return result_versions()
+
+
+def version_mismatches(here: dict[str, str], workers: dict[str, dict[str, str]]) -> list[str]:
+    """One line per worker whose result-deciding versions differ from ``here``."""
+    lines = []
+    for address, theirs in sorted(workers.items()):
+        diff = [f"{k} {theirs.get(k)} (here {v})" for k, v in here.items() if theirs.get(k) != v]
+        if diff:
+            lines.append(f"{address}: {', '.join(diff)}")
+    return lines
+
+
+class DaskBackend(Backend):
+    """Evaluations as tasks of a dask.distributed cluster (see the module docstring)."""
+
+    name = "dask"
+
+    def __init__(self, spec: EvalSpec | None, workers: int, scheduler: str | None = None,
+                 connect_timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+        super().__init__(spec, workers)
+        self.scheduler = scheduler
+        self.connect_timeout_s = connect_timeout_s
+        self.client: Client | None = None
+        self.cluster: LocalCluster | None = None
+        self._futures: list = []
+
+    @property
+    def description(self) -> str:
+        if self.scheduler:
+            return f"{self.workers} Dask worker(s) of the scheduler at {self.scheduler}"
+        address = self.cluster.scheduler_address if self.cluster is not None else "not started"
+        return f"{self.workers} Dask worker process(es) in a LocalCluster ({address})"
+
+    # -- start ----------------------------------------------------------------------------------
+    def _start(self) -> None:
+        try:
+            with global_random_kept():
+                self.client = self._connect() if self.scheduler else self._local_cluster()
+                self._check_workers()
+                plugin = EnvPlugin(self.spec, ignore_sigint=self.cluster is not None)
+                self.client.register_plugin(plugin, name=PLUGIN_NAME)
+        except BaseException:
+            self.kill()
+            raise
+
+    def _local_cluster(self) -> Client:
+        # allowed-failures is the scheduler's: a task is given up after MAX_ATTEMPTS deaths
+        with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1}):
+            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                        processes=True, dashboard_address=None,
+                                        silence_logs=logging.ERROR)
+        return Client(self.cluster, set_as_default=False)
+
+    def _connect(self) -> Client:
+        try:
+            return Client(self.scheduler, timeout=self.connect_timeout_s, set_as_default=False)
+        except Exception as exc:  # noqa: BLE001 - whatever the reason, the user must act
+            raise BackendStartError(
+                f"cannot reach the Dask scheduler at {self.scheduler} within "
+                f"{self.connect_timeout_s:g} s ({type(exc).__name__}: {exc}); start one there "
+                f"(`dask scheduler`, workers: `dask worker {self.scheduler} --nthreads 1`), "
+                "or leave the scheduler unset for a LocalCluster on this machine") from None
+
+    def _check_workers(self) -> None:
+        assert self.client is not None
+        info = self.client.scheduler_info()["workers"]
+        if self.scheduler:
+            self.workers = max(1, len(info))
+            if not info:
+                log.warning("no Dask worker is connected to %s yet; the evaluations wait for "
+                            "workers to join", self.scheduler)
+        threaded = sorted(a for a, w in info.items() if w.get("nthreads", 1) > 1)
+        if threaded:
+            log.warning("Dask worker(s) %s have several threads but evaluate one genome at a "
+                        "time (one env per process); start workers with --nthreads 1 and "
+                        "--nworkers N to use N cores", ", ".join(threaded))
+        try:
+            theirs = self.client.run(code_versions)
+        except Exception as exc:  # noqa: BLE001 - typically: evolve is not installed there
+            raise BackendStartError(
+                f"the Dask workers cannot run evolve's code ({type(exc).__name__}: {exc}); "
+                "install this package (pip install -e .) in the workers' Python environment"
+            ) from None
+        mismatches = version_mismatches(code_versions(), theirs)
+        if mismatches:
+            raise BackendStartError(
+                "Dask workers run other versions of the code that decides results, so they "
+                "would give other fitnesses; install the same code on every worker:\n    "
+                + "\n    ".join(mismatches))
+
+    # -- map ------------------------------------------------------------------------------------
+    def _worker_addresses(self) -> set[str]:
+        assert self.client is not None
+        return set(self.client.scheduler_info()["workers"])
+
+    def worker_pids(self) -> dict[str, int]:
+        """Worker address -> pid of its process."""
+        assert self.client is not None
+        return self.client.run(os.getpid)
+
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any],
+            on_lost: Callable[[Any, str], Any] | None = None) -> list:
+        items = list(items)
+        if not items:
+            return []
+        if self.client is None:
+            raise RuntimeError("the dask backend is not started (use it as a context manager)")
+        with global_random_kept():
+            results = self._run(fn, items, on_lost)
+        return results
+
+    def _run(self, fn: Callable[[Any], Any], items: list,
+             on_lost: Callable[[Any, str], Any] | None) -> list:
+        assert self.client is not None
+        before = self._worker_addresses()
+        # unique keys named for the function (pure=False): identical items stay separate tasks
+        self._futures = self.client.map(partial(one_at_a_time, fn), items, key=funcname(fn),
+                                        pure=False)
+        results: list[Any] = []
+        try:
+            for i, future in enumerate(self._futures):
+                try:
+                    results.append(future.result())
+                except KilledWorker as exc:
+                    reason = (f"{exc.allowed_failures + 1} Dask workers died while this "
+                              "evaluation was running on them")
+                    if on_lost is None:
+                        raise WorkerCrashError(f"item {i}: {reason}") from None
+                    results.append(on_lost(items[i], reason))
+                except CancelledError:
+                    raise WorkerCrashError(
+                        f"the Dask scheduler {self.scheduler or 'of the LocalCluster'} cancelled "
+                        "the evaluations (was it restarted, or the connection to it lost?)"
+                    ) from None
+        finally:
+            self._futures = []
+        gone = before - self._worker_addresses()
+        if gone:
+            self.restarts += len(gone)
+            log.warning("%d Dask worker(s) left during this batch (%s); the scheduler ran their "
+                        "evaluations again elsewhere", len(gone), ", ".join(sorted(gone)))
+        return results
+
+    # -- stop -----------------------------------------------------------------------------------
+    def close(self) -> None:
+        with global_random_kept():
+            self._close()
+
+    def _close(self) -> None:
+        client, cluster, self.client, self.cluster = self.client, self.cluster, None, None
+        if client is not None:
+            if self.scheduler:  # leave a shared cluster as it was
+                try:
+                    client.unregister_worker_plugin(PLUGIN_NAME)
+                except Exception:  # noqa: BLE001, S110 - never registered, or already gone
+                    pass
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+    def kill(self) -> None:
+        """Stop now: cancel the evaluations in flight, then close."""
+        if self.client is not None and self._futures:
+            try:
+                self.client.cancel(self._futures)
+            except Exception:  # noqa: BLE001, S110 - the scheduler may be gone already
+                pass
+        self._futures = []
+        self.close()
