@@ -1,11 +1,13 @@
 """``evolve``: run, resume, replay and inspect the GA tuner.
 
     evolve run CONFIG [--workers N] [--seed S] [--out DIR] [--set key.path=value ...]
-    evolve resume RUN_DIR [--workers N] [--force]
+                      [--backend process|dask] [--scheduler ADDRESS]
+    evolve resume RUN_DIR [--workers N] [--backend process|dask] [--scheduler ADDRESS] [--force]
     evolve replay RUN_DIR|best.json [--course NAME] [--video FILE [--fps N]] [--viewer]
     evolve show RUN_DIR
 
-Exit codes: 0 success; 2 bad input (config, arguments, run directory); 1 an unexpected error;
+Exit codes: 0 success; 2 bad input (config, arguments, run directory, a Dask scheduler that
+cannot be reached); 1 an unexpected error;
 130 interrupted (Ctrl-C or SIGTERM; the run can be resumed).
 
 More subcommands plug in without editing this file: a module listed in
@@ -70,35 +72,72 @@ def _finished(run_dir: Path, state, config) -> None:
 
 
 # -- commands ------------------------------------------------------------------------------------
+def _backend_fields(args: argparse.Namespace) -> dict:
+    """--backend / --scheduler as config fields: a scheduler address implies the dask backend,
+    and --backend process drops a scheduler the config may name."""
+    backend, scheduler = args.backend, args.scheduler
+    if scheduler is not None:
+        if backend not in (None, "dask"):
+            raise ConfigError([f"--scheduler is an option of the dask backend, not of --backend "
+                               f"{backend}"], "command line")
+        backend = "dask"
+    elif backend == "process":
+        scheduler = "local"
+    return {"backend": backend, "scheduler": scheduler}
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    from evolve import run
+    from evolve import backends, run
     from evolve.config import load_config
+    from evolve.fitness import EvalSpec
 
     config = load_config(args.config, args.set, probe=True, seed=args.seed,
-                         workers=args.workers)
-    run_dir = run.new_run_dir(config, args.out)
-    print(f"{config.name}: {config.env.id}, {config.ga.generations} generations x "
-          f"{config.ga.population} individuals, fitness {config.fitness}, seed {config.seed}, "
-          f"{config.workers} {config.backend} worker(s)\nrun directory: {run_dir}", flush=True)
+                         workers=args.workers, **_backend_fields(args))
+    fresh = args.out is None or not Path(args.out).exists()
+    run_dir = run.new_run_dir(config, args.out)  # --out is checked before any worker starts
+    started = False
     with _sigterm_as_interrupt():
         try:
-            state = run.start(config, run_dir)
+            with contextlib.ExitStack() as stack:
+                try:
+                    engine = stack.enter_context(
+                        backends.backend_for(config, EvalSpec.from_config(config)))
+                except BaseException:  # e.g. an unreachable scheduler: leave nothing behind
+                    if fresh:
+                        run_dir.rmdir()
+                    raise
+                started = True
+                print(f"{config.name}: {config.env.id}, {config.ga.generations} generations x "
+                      f"{config.ga.population} individuals, fitness {config.fitness}, seed "
+                      f"{config.seed}, {engine.description}\nrun directory: {run_dir}",
+                      flush=True)
+                state = run.start(config, run_dir, backend=engine)
         except KeyboardInterrupt:
+            if not started:
+                raise
             return _interrupted(run_dir)
     _finished(run_dir, state, config)
     return EXIT_OK
 
 
 def cmd_resume(args: argparse.Namespace) -> int:
-    from evolve import run
+    from evolve import backends, run
+    from evolve.fitness import EvalSpec
 
     run_dir = Path(args.run_dir)
+    config, state = run.prepare_resume(run_dir, args.force, workers=args.workers,
+                                       **_backend_fields(args))
     with _sigterm_as_interrupt():
         try:
-            state = run.resume(run_dir, force=args.force, workers=args.workers)
+            if state.generation >= config.ga.generations:  # nothing left to evaluate
+                state = run.resume(run_dir, force=args.force)
+            else:
+                with backends.backend_for(config, EvalSpec.from_config(config)) as engine:
+                    print(f"evaluating on {engine.description}", flush=True)
+                    state = run.resume(run_dir, force=args.force, backend=engine)
         except KeyboardInterrupt:
             return _interrupted(run_dir)
-    _finished(run_dir, state, run.load_run_config(run_dir))
+    _finished(run_dir, state, config)
     return EXIT_OK
 
 
@@ -172,6 +211,15 @@ def _seed(text: str) -> int:
     return value
 
 
+def _add_backend_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
+    p.add_argument("--backend", metavar="NAME",
+                   help=f"where evaluations run: process or dask (config: backend) {note}".strip())
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a Dask scheduler to evaluate on, e.g. tcp://10.0.0.5:8786 (implies "
+                   "--backend dask; 'local': a LocalCluster of --workers processes here; "
+                   "config: scheduler)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="evolve", description="Tune HUNTER's gait with a genetic algorithm (DEAP) on the "
@@ -189,6 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a config value, e.g. --set ga.generations=5 "
                    "--set env.kwargs.friction=0.8 (repeatable; values are YAML)")
+    _add_backend_arguments(p)
     p.set_defaults(handler=cmd_run)
 
     p = sub.add_parser("resume", help="continue an interrupted run",
@@ -196,6 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "is identical to an uninterrupted run.")
     p.add_argument("run_dir", help="the run directory")
     p.add_argument("--workers", type=_positive_int, help="worker processes (results unchanged)")
+    _add_backend_arguments(p, "(results unchanged)")
     p.add_argument("--force", action="store_true",
                    help="resume even if package versions changed since the checkpoint")
     p.set_defaults(handler=cmd_resume)
@@ -261,9 +311,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("\ninterrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - the last line of defence: say what, exit 1
-        from evolve.backends import WorkerCrashError
+        from evolve.backends import BackendStartError, WorkerCrashError
         from evolve.run import RunError
 
+        if isinstance(exc, BackendStartError):  # e.g. an unreachable scheduler: bad input
+            print(f"evolve: {exc}", file=sys.stderr)
+            return EXIT_USAGE
         if isinstance(exc, (RunError, WorkerCrashError)):
             print(f"evolve: {exc}", file=sys.stderr)
         else:
