@@ -248,8 +248,9 @@ class DaskBackend(Backend):
                 except CancelledError:
                     raise WorkerCrashError(
                         f"the Dask scheduler {self.scheduler or 'of the LocalCluster'} cancelled "
-                        "the evaluations (was it restarted, or the connection to it lost?)"
-                    ) from None
+                        "the evaluations (was it stopped or restarted, or the connection to it "
+                        "lost?); the finished generations are checkpointed: continue with "
+                        "`evolve resume RUN_DIR` once it is back") from None
         finally:
             self._futures = []
         gone = before - self._worker_addresses()
