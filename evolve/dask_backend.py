@@ -140,7 +140,6 @@ class DaskBackend(Backend):
         self.connect_timeout_s = connect_timeout_s
         self.client: Client | None = None
         self.cluster: LocalCluster | None = None
-        self._futures: list = []
 
     @property
     def description(self) -> str:
@@ -164,8 +163,10 @@ class DaskBackend(Backend):
     def _local_cluster(self) -> Client:
         # allowed-failures is the scheduler's: a task is given up after MAX_ATTEMPTS deaths
         with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1}):
+            # the scheduler's HTTP server on a free local port (8787 may be taken), no dashboard
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                        processes=True, dashboard_address=None,
+                                        processes=True, dashboard_address="127.0.0.1:0",
+                                        scheduler_kwargs={"dashboard": False},
                                         silence_logs=logging.ERROR)
         return Client(self.cluster, set_as_default=False)
 
@@ -232,27 +233,24 @@ class DaskBackend(Backend):
         assert self.client is not None
         before = self._worker_addresses()
         # unique keys named for the function (pure=False): identical items stay separate tasks
-        self._futures = self.client.map(partial(one_at_a_time, fn), items, key=funcname(fn),
-                                        pure=False)
+        futures = self.client.map(partial(one_at_a_time, fn), items, key=funcname(fn),
+                                  pure=False)
         results: list[Any] = []
-        try:
-            for i, future in enumerate(self._futures):
-                try:
-                    results.append(future.result())
-                except KilledWorker as exc:
-                    reason = (f"{exc.allowed_failures + 1} Dask workers died while this "
-                              "evaluation was running on them")
-                    if on_lost is None:
-                        raise WorkerCrashError(f"item {i}: {reason}") from None
-                    results.append(on_lost(items[i], reason))
-                except CancelledError:
-                    raise WorkerCrashError(
-                        f"the Dask scheduler {self.scheduler or 'of the LocalCluster'} cancelled "
-                        "the evaluations (was it stopped or restarted, or the connection to it "
-                        "lost?); the finished generations are checkpointed: continue with "
-                        "`evolve resume RUN_DIR` once it is back") from None
-        finally:
-            self._futures = []
+        for i, future in enumerate(futures):
+            try:
+                results.append(future.result())
+            except KilledWorker as exc:
+                reason = (f"{exc.allowed_failures + 1} Dask workers died while this evaluation "
+                          "was running on them")
+                if on_lost is None:
+                    raise WorkerCrashError(f"item {i}: {reason}") from None
+                results.append(on_lost(items[i], reason))
+            except CancelledError:
+                raise WorkerCrashError(
+                    f"the Dask scheduler {self.scheduler or 'of the LocalCluster'} cancelled the "
+                    "evaluations (was it stopped or restarted, or the connection to it lost?); "
+                    "the finished generations are checkpointed: continue with `evolve resume "
+                    "RUN_DIR` once it is back") from None
         gone = before - self._worker_addresses()
         if gone:
             self.restarts += len(gone)
@@ -262,6 +260,8 @@ class DaskBackend(Backend):
 
     # -- stop -----------------------------------------------------------------------------------
     def close(self) -> None:
+        """Close the client (the scheduler forgets our unfinished tasks) and a LocalCluster (its
+        worker processes stop); also what :meth:`kill` does."""
         with global_random_kept():
             self._close()
 
@@ -276,13 +276,3 @@ class DaskBackend(Backend):
             client.close()
         if cluster is not None:
             cluster.close()
-
-    def kill(self) -> None:
-        """Stop now: cancel the evaluations in flight, then close."""
-        if self.client is not None and self._futures:
-            try:
-                self.client.cancel(self._futures)
-            except Exception:  # noqa: BLE001, S110 - the scheduler may be gone already
-                pass
-        self._futures = []
-        self.close()
