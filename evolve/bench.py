@@ -117,7 +117,7 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-def run_bench(seconds: float = 5.0, evals: int = 8) -> dict:
+def run_bench(seconds: float = 6.0, evals: int = 16) -> dict:
     """Every figure of the bench, measured in this process (workers for the evals)."""
     import os
 
@@ -186,6 +186,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--seconds", type=float, default=6.0,
                    help="wall seconds for each of the raw and env measurements (default 6)")
-    p.add_argument("--evals", type=int, default=8,
-                   help="full episodes evaluated with 1 and with 2 workers (default 8)")
+    p.add_argument("--evals", type=int, default=16,
+                   help="full episodes evaluated with 1 and with 2 workers (default 16, one "
+                        "generation of configs/yaw.yaml)")
     p.set_defaults(handler=cmd_bench)
