@@ -2,7 +2,7 @@
 
 Ids (registered in ``hunter_env/__init__.py``): ``HunterSlope-v0`` (course ``slope1``),
 ``HunterCourse-v0`` (``slope2``), ``HunterFlat-v0`` (``flat``). The reference for users is the
-class docstring of :class:`HunterEnv` (the README section is ``docs/env.md``).
+class docstring of :class:`HunterEnv` (and the README section "The Gymnasium environments").
 
 Layout, dm_control style: :func:`observe` and :func:`score_info` are read-outs of a
 :class:`~hunter_env.simulation.HunterSim`; the task (reward, termination) and the Gymnasium
