@@ -578,29 +578,27 @@ def exp_deviations(report: Report, settings: Settings) -> None:
     steps = (0.002,) if quick else (0.0005, 0.001, 0.002, 0.0025, 0.005)
     zetas = (round(paper_damping_ratio(), 3), 1.0) if quick else (
         round(paper_damping_ratio(), 3), 0.3, 1.0)
-    groups: list[tuple[str, str, Job]] = []
+    def repeated(study: str, name: str, **job: Any) -> list[Job]:
+        return [Job(label=f"{study}|{name}", seed=s, **job) for s in settings.seeds]
+
+    both = (("slope1", 50.0), ("flat", 20.0))
+    jobs: list[Job] = []
     for T in grid_t:
         for h in grid_h:
-            for course, secs in (("slope1", 50.0), ("flat", 20.0)):
-                groups += [("period", f"T={T}, h_f={h}, {course}",
-                            Job(label="", course=course, seconds=secs, seed=s,
-                                gait=pairs(period_s=T, foot_height_m=h)))
-                           for s in settings.seeds]
+            for course, secs in both:
+                jobs += repeated("period", f"T={T}, h_f={h}, {course}", course=course,
+                                 seconds=secs, gait=pairs(period_s=T, foot_height_m=h))
     for c in rates:
-        for course, secs in (("slope1", 40.0), ("flat", 20.0)):
-            groups += [("control", f"control_dt={c}, {course}",
-                        Job(label="", course=course, seconds=secs, seed=s,
-                            sim=pairs(control_dt=c))) for s in settings.seeds]
+        for course, secs in both:
+            jobs += repeated("control", f"control_dt={c}, {course}", course=course,
+                             seconds=min(secs, 40.0), sim=pairs(control_dt=c))
     for dt in steps:
-        groups += [("timestep", f"physics_dt={dt}, slope1",
-                    Job(label="", seconds=40.0, seed=s, sim=pairs(physics_dt=dt)))
-                   for s in settings.seeds]
+        jobs += repeated("timestep", f"physics_dt={dt}, slope1", seconds=40.0,
+                         sim=pairs(physics_dt=dt))
     for z in zetas:
-        for course, secs in (("slope1", 40.0), ("flat", 20.0)):
-            groups += [("contact", f"dampratio={z}, {course}",
-                        Job(label="", course=course, seconds=secs, seed=s,
-                            contact=pairs(dampratio=z))) for s in settings.seeds]
-    jobs = [Job(**{**asdict(j), "label": f"{study}|{name}"}) for study, name, j in groups]
+        for course, secs in both:
+            jobs += repeated("contact", f"dampratio={z}, {course}", course=course,
+                             seconds=min(secs, 40.0), contact=pairs(dampratio=z))
     runs = run_jobs(jobs, settings.workers)
     results: dict[str, dict[str, Any]] = {}
     for run in runs:

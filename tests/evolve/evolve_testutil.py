@@ -90,3 +90,40 @@ def real_env_available() -> bool:
 
 requires_real_env = pytest.mark.skipif(not real_env_available(),
                                        reason="hunter_env.env does not import yet")
+
+
+# -- shared by the backend tests ------------------------------------------------------------------
+def spec_for(**kwargs):
+    """The evaluation spec of the fake config with these env kwargs."""
+    from evolve.config import validate_config
+    from evolve.fitness import EvalSpec
+
+    return EvalSpec.from_config(validate_config(fake_config(env={"kwargs": kwargs})))
+
+
+def reference(spec, genomes) -> list[float]:
+    """Fitnesses evaluated in this process, one by one."""
+    from evolve import fitness
+
+    return [fitness.evaluate(spec, g).fitness for g in genomes]
+
+
+def run_with_timeout(fn, timeout_s: float):
+    """fn() in a thread; fails the test instead of hanging it."""
+    box: dict = {}
+
+    def target():
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001
+            box["error"] = exc
+
+    import threading
+
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(timeout_s)
+    assert not thread.is_alive(), f"did not finish within {timeout_s} s (hung?)"
+    if "error" in box:
+        raise box["error"]
+    return box["value"]

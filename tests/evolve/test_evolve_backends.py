@@ -10,42 +10,13 @@ import time
 from functools import partial
 
 import pytest
-from evolve_testutil import fake_config
+from evolve_testutil import reference, run_with_timeout, spec_for
 
 from evolve import backends, fitness
 from evolve.backends import ProcessBackend, WorkerCrashError, evaluate_batch, evaluate_genes
-from evolve.config import validate_config
-from evolve.fitness import EvalSpec
 
 GENOMES = [[0.065 + 0.0015 * i, 0.03 + 0.002 * i, 0.44 + 0.0007 * i, 0.11 + 0.002 * i]
            for i in range(12)]
-
-
-def spec_for(**kwargs) -> EvalSpec:
-    return EvalSpec.from_config(validate_config(fake_config(env={"kwargs": kwargs})))
-
-
-def reference(spec: EvalSpec, genomes) -> list[float]:
-    return [fitness.evaluate(spec, g).fitness for g in genomes]
-
-
-def run_with_timeout(fn, timeout_s: float):
-    """fn() in a thread; fails the test instead of hanging it."""
-    box: dict = {}
-
-    def target():
-        try:
-            box["value"] = fn()
-        except BaseException as exc:  # noqa: BLE001
-            box["error"] = exc
-
-    thread = threading.Thread(target=target, daemon=True)
-    thread.start()
-    thread.join(timeout_s)
-    assert not thread.is_alive(), f"did not finish within {timeout_s} s (hung?)"
-    if "error" in box:
-        raise box["error"]
-    return box["value"]
 
 
 def test_map_keeps_order_uses_all_workers_and_builds_one_env_each():

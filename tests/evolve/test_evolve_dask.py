@@ -25,7 +25,10 @@ from evolve_testutil import (
     REPO,
     fake_config,
     real_env_available,
+    reference,
     run_evolve,
+    run_with_timeout,
+    spec_for,
     subprocess_env,
     write_config,
 )
@@ -47,33 +50,6 @@ GENOMES = [[0.065 + 0.0015 * i, 0.03 + 0.002 * i, 0.44 + 0.0007 * i, 0.11 + 0.00
 #: 8 individuals x 4 generations on the fake env, 0.1 s per evaluation: a generation lasts long
 #: enough on 2 workers to kill one in the middle of it
 SLOW_RUN = {"env": {"kwargs": {"step_sleep_s": 0.05}}}
-
-
-def spec_for(**kwargs) -> EvalSpec:
-    return EvalSpec.from_config(validate_config(fake_config(env={"kwargs": kwargs})))
-
-
-def reference(spec: EvalSpec, genomes) -> list[float]:
-    return [fitness.evaluate(spec, g).fitness for g in genomes]
-
-
-def run_with_timeout(fn, timeout_s: float):
-    """fn() in a thread; fails the test instead of hanging it."""
-    box: dict = {}
-
-    def target():
-        try:
-            box["value"] = fn()
-        except BaseException as exc:  # noqa: BLE001
-            box["error"] = exc
-
-    thread = threading.Thread(target=target, daemon=True)
-    thread.start()
-    thread.join(timeout_s)
-    assert not thread.is_alive(), f"did not finish within {timeout_s} s (hung?)"
-    if "error" in box:
-        raise box["error"]
-    return box["value"]
 
 
 def results_of(run_dir: Path) -> dict:
