@@ -7,7 +7,7 @@ it for you.
 max_episode_steps (one step = one gait cycle by default): about twice the cycles the paper's gait
 needs to reach the goal at no slip, where a cycle advances 2 l_f = 0.164 m whatever the period,
 plus the start-up ramp, rounded up to ten: slope1 3.7 m to go = 22.6 cycles -> 50; slope2 5.2 m
-= 31.7 cycles -> 70; flat 3.7 m -> 50.
+= 31.7 cycles -> 70; flat 4.7 m = 28.7 cycles -> 60.
 """
 
 from gymnasium.envs.registration import register
@@ -16,7 +16,7 @@ from gymnasium.envs.registration import register
 ENV_IDS = {
     "HunterSlope-v0": ("slope1", 50),
     "HunterCourse-v0": ("slope2", 70),
-    "HunterFlat-v0": ("flat", 50),
+    "HunterFlat-v0": ("flat", 60),
 }
 
 for _id, (_course, _steps) in ENV_IDS.items():
