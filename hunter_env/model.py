@@ -14,6 +14,7 @@ the trot fall in MuJoCo.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -169,10 +170,4 @@ def build_model(course: Course | str | list = "flat", contact: ContactParams | N
         contact=contact or ContactParams(), timestep=float(timestep),
         trunk_mass_scale=float(trunk_mass_scale),
     )
-    return _copy_model(_compile_cached(config))
-
-
-def _copy_model(model: mujoco.MjModel) -> mujoco.MjModel:
-    import copy
-
-    return copy.copy(model)
+    return copy.copy(_compile_cached(config))  # MjModel's copy is a deep copy (mj_copyModel)

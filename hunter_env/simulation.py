@@ -8,7 +8,7 @@ advances the physics by ``control_dt / physics_dt`` MuJoCo steps in one ``mj_ste
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -143,12 +143,6 @@ class HunterSim:
         x, _, z = self._qpos[:3].tolist()
         return z - self.course.height_scalar(x)
 
-    def forward_velocity(self) -> float:
-        """Trunk velocity along the course tangent under it (m/s)."""
-        ang = self.course.angle(self.trunk_x)
-        v = self.data.qvel
-        return float(v[0] * math.cos(ang) + v[2] * math.sin(ang))
-
     def fell(self) -> bool:
         """Trunk centre below FALL_HEIGHT_M over the terrain, or |roll| or |pitch| beyond
         FALL_ANGLE_RAD."""
@@ -214,6 +208,4 @@ class HunterSim:
 
 def replace_mass(params: GaitParams, mass_kg: float) -> GaitParams:
     """The gait's expected-load model uses the robot's actual mass."""
-    from dataclasses import replace
-
     return params if params.robot_mass_kg == mass_kg else replace(params, robot_mass_kg=mass_kg)

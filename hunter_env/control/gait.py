@@ -18,7 +18,7 @@ positive), pitch nose-up positive, yaw about z (nose left positive), all rad.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -189,9 +189,6 @@ class TrotController:
     def set_params(self, params: GaitParams) -> None:
         """Change the gait parameters between steps (the env's action); state is kept."""
         self.params = params
-
-    def with_params(self, **changes) -> GaitParams:
-        return replace(self.params, **changes)
 
     def reset(self) -> None:
         self.admittance.reset()
