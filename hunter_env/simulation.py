@@ -143,16 +143,20 @@ class HunterSim:
         x, _, z = self._qpos[:3].tolist()
         return z - self.course.height_scalar(x)
 
+    def _fallen(self, x: float, z: float) -> bool:
+        roll, pitch, _ = self._rpy
+        return (z - self.course.height_scalar(x) < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
+                or abs(pitch) > FALL_ANGLE_RAD)
+
     def fell(self) -> bool:
         """Trunk centre below FALL_HEIGHT_M over the terrain, or |roll| or |pitch| beyond
         FALL_ANGLE_RAD."""
-        roll, pitch, _ = self._rpy
-        return (self.height_over_terrain() < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
-                or abs(pitch) > FALL_ANGLE_RAD)
+        x, _, z = self._qpos[:3].tolist()
+        return self._fallen(x, z)
 
     def reached_end(self) -> bool:
         """The trunk passed the course's goal (1 m onto its final segment)."""
-        return self.trunk_x >= self.course.goal_x
+        return self.trunk_x >= self._goal_x
 
     def event(self) -> str | None:
         """What ends an episode now: UNSTABLE, FELL, FINISHED, or None (checked in that order):
@@ -160,9 +164,7 @@ class HunterSim:
         if self.unstable:
             return UNSTABLE
         x, _, z = self._qpos[:3].tolist()
-        roll, pitch, _ = self._rpy
-        if (z - self.course.height_scalar(x) < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
-                or abs(pitch) > FALL_ANGLE_RAD):
+        if self._fallen(x, z):
             return FELL
         if x >= self._goal_x:
             return FINISHED
