@@ -301,8 +301,7 @@ class TrotController:
         if sw.impedance:
             if sw.variable_impedance:
                 level = self.variable.level(yaw, roll)
-                kappa = math.copysign(self.variable.kappa_step_n_per_m * level, yaw)
-                stiffness = [k_nom + kappa * side for side in self._side]
+                stiffness = self.variable.stiffness(k_nom, yaw, roll, self._side, level)
             fixed_b = prm.damping_n_s_per_m
             damping = [fixed_b if fixed_b is not None else critical_damping(prm.mass_kg, k)
                        for k in stiffness]

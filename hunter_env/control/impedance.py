@@ -7,6 +7,7 @@ semi-implicit Euler at the control rate.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,8 +116,13 @@ class VariableImpedance:
             i += 1
         return min(i, self.levels)
 
-    def stiffness(self, stiffness_n_per_m: float, yaw_rad: float, roll_rad: float,
-                  side: np.ndarray) -> np.ndarray:
-        """Eq (10): per-leg K_i; ``side`` is +1 for left legs and -1 for right legs."""
-        kappa = self.kappa_step_n_per_m * self.level(yaw_rad, roll_rad)
-        return stiffness_n_per_m + np.sign(yaw_rad) * kappa * side
+    def stiffness(self, stiffness_n_per_m: float, yaw_rad: float, roll_rad: float, side,
+                  level: int | None = None):
+        """Eq (10): per-leg K_i; ``side`` is +1 for left legs and -1 for right legs (an array
+        gives an array, a list of floats a list). ``level``: :meth:`level`, if already known."""
+        if level is None:
+            level = self.level(yaw_rad, roll_rad)
+        kappa = math.copysign(self.kappa_step_n_per_m * level, yaw_rad)
+        if isinstance(side, np.ndarray):
+            return stiffness_n_per_m + kappa * side
+        return [stiffness_n_per_m + kappa * s for s in side]
