@@ -141,11 +141,11 @@ class HunterSim:
 
     def height_over_terrain(self) -> float:
         x, _, z = self._qpos[:3].tolist()
-        return z - self.course.height_scalar(x)
+        return z - self.course.height(x)
 
     def _fallen(self, x: float, z: float) -> bool:
         roll, pitch, _ = self._rpy
-        return (z - self.course.height_scalar(x) < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
+        return (z - self.course.height(x) < FALL_HEIGHT_M or abs(roll) > FALL_ANGLE_RAD
                 or abs(pitch) > FALL_ANGLE_RAD)
 
     def fell(self) -> bool:

@@ -148,6 +148,8 @@ class Course:
 
     def height(self, x: float | np.ndarray) -> float | np.ndarray:
         """Surface height z (m) at world x; flat beyond both ends."""
+        if isinstance(x, float):
+            return self._height_scalar(x)
         return np.interp(x, self.x_breaks, self.z_breaks)
 
     def angle(self, x: float | np.ndarray) -> float | np.ndarray:
@@ -175,8 +177,8 @@ class Course:
         i = bisect.bisect_right(xb, x) - 1
         return self._sb[i] + (x - xb[i]) / self._cos[i]
 
-    def height_scalar(self, x: float) -> float:
-        """:meth:`height` for one float x (no numpy call overhead)."""
+    def _height_scalar(self, x: float) -> float:
+        # one float, without numpy's call overhead (the sim asks at the control rate)
         xb = self._xb
         if x <= 0.0:
             return self._zb[0]
