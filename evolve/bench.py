@@ -35,7 +35,9 @@ ROUNDS = 3
 YAW_EVALUATIONS = 30 * 16
 KEYS = ("raw_steps_per_s", "env_steps_per_s", "ratio", "realtime_factor", "evals_per_s_1",
         "evals_per_s_2", "speedup", "yaw_run_projected_s")
-YAW_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "yaw.yaml"
+#: the repository's configs/ folder (configs/yaw.yaml is what the bench projects)
+CONFIGS_DIR = Path(__file__).resolve().parent.parent / "configs"
+YAW_CONFIG = CONFIGS_DIR / "yaw.yaml"
 
 
 def raw_steps_per_s(seconds: float) -> float:

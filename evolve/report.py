@@ -22,7 +22,7 @@ import numpy as np
 LEG_NAMES = ("FL", "FR", "HL", "HR")
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -34,7 +34,7 @@ def _pyplot():
 # -- fitness -------------------------------------------------------------------------------------
 def plot_fitness(rows: Sequence[Mapping[str, Any]], path: Path, fitness_key: str = "S_t") -> None:
     """Best and mean fitness per generation (min-max band shaded)."""
-    plt = _pyplot()
+    plt = pyplot()
     gen = [r["gen"] for r in rows]
     fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
     if rows:
@@ -177,7 +177,7 @@ class Recorder:
 
 def plot_body_angles(trace: EpisodeTrace, path: Path, title: str = "") -> None:
     """Roll, pitch, yaw (deg) over time (paper Figs 14, 18)."""
-    plt = _pyplot()
+    plt = pyplot()
     rpy = np.degrees(np.array(trace.rpy)) if len(trace) else np.zeros((0, 3))
     fig, ax = plt.subplots(figsize=(7.0, 4.0), layout="constrained")
     for i, name in enumerate(("roll", "pitch", "yaw")):
@@ -194,7 +194,7 @@ def plot_body_angles(trace: EpisodeTrace, path: Path, title: str = "") -> None:
 def plot_foot_trajectory(trace: EpisodeTrace, path: Path, title: str = "") -> None:
     """Left: each foot's target in the body frame, x-z (the ellipses, paper Fig 16). Right: the
     feet's world height along the course."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_body, ax_world) = plt.subplots(1, 2, figsize=(11.0, 4.2), layout="constrained")
     if len(trace):
         target = np.array(trace.foot_target)

@@ -22,13 +22,15 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+from evolve.bench import CONFIGS_DIR
+from evolve.report import pyplot, read_logbook
+
 #: reset noise of every repeated simulation (rad, rad/s), as in the model card's studies
 NOISE_RAD = 0.02
 #: the paper's Sec II.C trajectory ("l_f is 0.75 m, h_f is 0.5 m": read as 0.075 m and 0.05 m)
@@ -162,18 +164,9 @@ def summarize(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 # -- plots ---------------------------------------------------------------------------------------
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_angles(runs: Sequence[dict[str, Any]], path: Path, title: str) -> None:
     """Roll, pitch, yaw (deg) over time, one line per run (paper Figs 4-5, 14, 18)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 6.5), sharex=True, layout="constrained")
     for run in runs:
         tr = run["trace"]
@@ -191,7 +184,7 @@ def plot_angles(runs: Sequence[dict[str, Any]], path: Path, title: str) -> None:
 
 def plot_xy(series: Sequence[tuple[str, Sequence[float], Sequence[float]]], path: Path,
             xlabel: str, ylabel: str, title: str, marker: str = "") -> None:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 3.8), layout="constrained")
     for label, x, y in series:
         ax.plot(x, y, marker, label=label, lw=1.2)
@@ -220,7 +213,7 @@ def ga_run(config_name: str, out: Path, settings: Settings, reuse: str | None,
                               "command line")
         return run_dir
     overrides = list(quick_overrides) if settings.quick else []
-    config = load_config(CONFIGS / f"{config_name}.yaml", overrides, probe=False,
+    config = load_config(CONFIGS_DIR / f"{config_name}.yaml", overrides, probe=False,
                          workers=settings.workers)
     run_dir = out / f"ga-{config_name}"
     run_dir.mkdir(parents=True, exist_ok=False)
@@ -229,12 +222,9 @@ def ga_run(config_name: str, out: Path, settings: Settings, reuse: str | None,
 
 
 def best_of(run_dir: Path) -> dict[str, Any]:
+    """A finished run's best.json and logbook."""
     best = json.loads((run_dir / "best.json").read_text())
-    logbook = []
-    from evolve.report import read_logbook
-
-    logbook = read_logbook(run_dir / "logbook.csv")
-    return {"best": best, "logbook": logbook}
+    return {"best": best, "logbook": read_logbook(run_dir / "logbook.csv")}
 
 
 # -- experiments ---------------------------------------------------------------------------------
@@ -724,9 +714,6 @@ def claims(report: Report) -> None:
 
 
 # -- the command ---------------------------------------------------------------------------------
-EXPERIMENTS: tuple[tuple[str, Callable], ...] = ()
-
-
 def reproduce(out: Path, settings: Settings, yaw_run: str | None = None,
               impedance_run: str | None = None) -> dict[str, Any]:
     """Every experiment into ``out``; returns results.json's content."""
@@ -804,4 +791,3 @@ def register(subparsers) -> None:
     p.set_defaults(handler=cmd_reproduce)
 
 
-__all__ = ["Job", "Settings", "field", "reproduce", "simulate"]
