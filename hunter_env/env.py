@@ -102,7 +102,7 @@ def observe(sim: HunterSim) -> np.ndarray:
     return np.concatenate([
         sim.rpy(), s.angular_velocity(d), s.body_velocity(d), [sim.height_over_terrain()],
         d.qpos[s.joint_qpos], d.qvel[s.joint_qvel],
-        s.contact_flags(d).astype(np.float64), s.foot_normal_forces(d),
+        s.contact_flags(d).astype(np.float64), s.foot_forces_body(d)[:, 2],
         [math.sin(theta), math.cos(theta), st.slope_estimate_rad, float(st.stage)],
     ]).astype(np.float64)
 
