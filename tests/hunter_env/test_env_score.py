@@ -15,76 +15,17 @@ pytestmark = pytest.mark.slow  # whole episodes, about 4 s in all
 
 GAITS = {"default": default_action, "paper": paper_action}
 
-#: Final info of seeded episodes, recorded on main at 08faf8f, before score_reading existed, with
-#: the default no_backward="paper" (the reading "paper" is now): env id, gait, reset seed, env
-#: kwargs, env steps taken, fell, reached the goal, then the final info's SCORE_KEYS, printed
-#: with repr() from gym.make(id, **kwargs), reset(seed=seed), step(gait) until the episode ended.
-#: The first finishes with no slip, the next two fall, the last slips back and runs out of time.
+#: Seeded episodes recorded on main at 08faf8f, before score_reading existed, with the default
+#: no_backward="paper" (the reading "paper" is now): env id, gait, reset seed, env kwargs. Their
+#: outcome (steps, fell, reached the goal) and final SCORE_KEYS are recorded per MuJoCo version
+#: in test_env_score/paper_episode_<i>.mujoco-<version>.yml (4.0.1: the values of 08faf8f). Under
+#: 4.0.1 the first finishes with no slip, the next two fall, the last slips back and runs out of
+#: time.
 PAPER_EPISODES = [
-    (
-        ("HunterSlope-v0", "default", 0, {}, 27, False, True),
-        {
-            "S_theta": 4.310111677471098,
-            "S_vmin": 0.0,
-            "S_vmax": 12.2465698846565,
-            "S_t": 16.556681562127597,
-            "P": 12.489290992204033,
-            "R": 4.977232312151282,
-            "Y": 4.734731670706888,
-            "V1": 0.0,
-            "V2": 0.24493139769313,
-        },
-    ),
-    (
-        ("HunterSlope-v0", "paper", 0, {}, 9, True, False),
-        {
-            "S_theta": 1.1261506014465203,
-            "S_vmin": 0.3596608871321052,
-            "S_vmax": 15.77474767828832,
-            "S_t": 17.260559166866944,
-            "P": 20.136206233465938,
-            "R": 50.405277230559705,
-            "Y": 17.25658659121543,
-            "V1": -0.27803968565330683,
-            "V2": 0.3154949535657664,
-        },
-    ),
-    (
-        ("HunterSlope-v0", "paper", 0, {"reset_noise_scale": 0.05}, 13, True, False),
-        {
-            "S_theta": 1.4647862217821819,
-            "S_vmin": 0.5104094650826232,
-            "S_vmax": 11.869012935538839,
-            "S_t": 13.844208622403643,
-            "P": 13.418454855404379,
-            "R": 50.509383519369834,
-            "Y": 3.341509406454643,
-            "V1": -0.19592113164244002,
-            "V2": 0.23738025871077678,
-        },
-    ),
-    (
-        (
-            "HunterSlope-v0",
-            "default",
-            0,
-            {"friction": 0.4, "reset_noise_scale": 0.05},
-            50,
-            False,
-            False,
-        ),
-        {
-            "S_theta": 2.802411814084484,
-            "S_vmin": 0.965050477249116,
-            "S_vmax": 11.32791498418878,
-            "S_t": 15.095377275522381,
-            "P": 12.520982588029465,
-            "R": 10.101724630066713,
-            "Y": 12.060842036662034,
-            "V1": -0.10362152276744196,
-            "V2": 0.2265582996837756,
-        },
-    ),
+    ("HunterSlope-v0", "default", 0, {}),
+    ("HunterSlope-v0", "paper", 0, {}),
+    ("HunterSlope-v0", "paper", 0, {"reset_noise_scale": 0.05}),
+    ("HunterSlope-v0", "default", 0, {"friction": 0.4, "reset_noise_scale": 0.05}),
 ]
 
 
@@ -108,15 +49,14 @@ def episode(env_id, gait, seed, **kwargs):
     return rewards, infos
 
 
-@pytest.mark.parametrize("case, expected", PAPER_EPISODES)
-def test_the_paper_reading_gives_the_numbers_of_before(case, expected):
-    env_id, gait, seed, kwargs, steps, fell, success = case
+@pytest.mark.parametrize("i", range(len(PAPER_EPISODES)))
+def test_the_paper_reading_gives_the_numbers_of_before(i, engine_regression):
+    env_id, gait, seed, kwargs = PAPER_EPISODES[i]
     rewards, infos = episode(env_id, gait, seed, score_reading="paper", **BEFORE_GAINS, **kwargs)
     final = infos[-1]
-    assert (len(rewards), final["fell"], final["is_success"]) == (steps, fell, success)
-    assert {k: final[k] for k in SCORE_KEYS} == expected  # bit for bit
+    # under any engine: the return is the final score, and the paper reads P, R, Y as measured
+    # and the measured velocities where V1, V2 exist
     assert return_of(rewards) == pytest.approx(final["S_t"], rel=1e-14)
-    # the paper reads P, R, Y as measured, and the measured velocities where V1, V2 exist
     assert (final["max_pitch_deg"], final["max_roll_deg"], final["max_yaw_deg"]) == (
         final["P"],
         final["R"],
@@ -125,6 +65,10 @@ def test_the_paper_reading_gives_the_numbers_of_before(case, expected):
     if final["V1"] < 0.0:
         assert final["min_velocity_m_s"] == final["V1"]
     assert final["max_velocity_m_s"] == final["V2"]
+    # bit for bit, under the MuJoCo version that recorded them
+    outcome = {"steps": len(rewards), "fell": final["fell"], "is_success": final["is_success"]}
+    score = {k: float(final[k]) for k in SCORE_KEYS}
+    engine_regression.check(outcome | score, f"paper_episode_{i}")
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.05])
