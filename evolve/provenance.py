@@ -27,7 +27,7 @@ RESULT_PACKAGES = (
     "numpy",
 )
 #: installed distributions whose versions a run records
-PACKAGES = ("hunter", "mujoco", "gymnasium", "deap", "numpy", "pydantic")
+PACKAGES = ("hunter", "mujoco", "gymnasium", "deap", "numpy", "numba", "pydantic")
 #: this project's packages, whose sources are hashed
 SOURCES = ("hunter_env", "evolve")
 
