@@ -12,6 +12,8 @@ judged, one report written.
 - :mod:`~evolve.paper.weights_grid`: its offline part, the episodes re-scored under a grid of
   weights;
 - :mod:`~evolve.paper.heldout`: section 9, Fig 5 judged on held-out courses (configs/robust.yaml);
+- :mod:`~evolve.paper.convergence`: section 10, the outcome across control rates and physics
+  timesteps, and the paper's own gait;
 - :mod:`~evolve.paper.claims`: the claim rules and their thresholds;
 - :mod:`~evolve.paper.report`: report.md and results.json;
 - :mod:`~evolve.paper.reproduce`: everything in order; :mod:`~evolve.paper.cli`: the subcommand.

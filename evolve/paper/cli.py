@@ -3,6 +3,7 @@
     evolve reproduce [--out DIR] [--quick] [--workers N] [--yaw-run DIR] [--impedance-run DIR]
                      [--robust-run DIR]
     evolve reproduce --only weights [--out DIR] [--quick] [--workers N] [--episodes CSV]
+    evolve reproduce --only convergence [--out DIR] [--quick] [--workers N]
 
 Writes ``DIR/report.md`` (tables, and PNG figures captioned with the paper's figure numbers) and
 ``DIR/results.json`` (every number of the report). ``--quick`` shortens everything (tiny GA runs,
@@ -12,7 +13,9 @@ every simulation over several reset-noise seeds. ``--yaw-run`` / ``--impedance-r
 robust.yaml instead of running it again.
 ``--only weights`` runs the study of Eq (4)'s weights alone (evolve/paper/weights.py); with
 ``--episodes`` it re-scores a recorded episode table (its ``weights_episodes.csv``) without
-simulating. The weights the study chooses are printed last.
+simulating. The weights the study chooses are printed last. ``--only convergence`` runs section 10
+alone: the default gait at control periods 1-10 ms and physics timesteps 0.5-2 ms on slope 1 and
+slope 2, and the paper's Sec III.E gait (evolve/paper/convergence.py).
 
 Every run is seeded: the GA by its config's seed, each simulation by its reset-noise seed
 (uniform noise on the joint angles and velocities at reset), so running the command twice gives
@@ -28,7 +31,7 @@ from pathlib import Path
 
 from evolve.errors import ConfigError
 from evolve.paper.jobs import Settings
-from evolve.paper.reproduce import reproduce, reproduce_weights
+from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
 from evolve.paper.weights import describe
 
 
@@ -41,7 +44,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--impedance-run", help="reuse a finished run of configs/impedance.yaml")
     parser.add_argument("--robust-run", help="reuse a finished run of configs/robust.yaml")
     parser.add_argument(
-        "--only", choices=("weights",), help="run one study alone: weights (Eq (4)'s weights)"
+        "--only",
+        choices=("weights", "convergence"),
+        help="run one study alone: weights (Eq (4)'s weights) or convergence (control rate, "
+        "physics timestep, the paper's gait)",
     )
     parser.add_argument(
         "--episodes",
@@ -67,6 +73,19 @@ def main(args: argparse.Namespace) -> int:
     if out.exists() and any(out.iterdir()):
         raise ConfigError([f"--out {out}: exists and is not empty"], "evolve reproduce")
     settings = Settings(quick=args.quick, workers=args.workers)
+    if args.only == "convergence":
+        results = reproduce_convergence(out, settings)
+        print(
+            f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
+            f"{results['meta']['wall_s'] / 60:.1f} min"
+        )
+        for course, verdict in results["convergence"]["verdicts"].items():
+            state = "converged" if verdict["converged"] else "NOT converged"
+            print(
+                f"  {course}: fewest reached {verdict['min_reached_share']:.0%}, yaw spread "
+                f"{verdict['yaw_spread_deg']:.1f} deg: {state}"
+            )
+        return 0
     if args.only == "weights":
         episodes = Path(args.episodes) if args.episodes else None
         results = reproduce_weights(out, settings, episodes)

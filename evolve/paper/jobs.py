@@ -45,6 +45,10 @@ class Settings:
     def ablation_seeds(self) -> tuple[int, ...]:
         return (0,) if self.quick else (0, 1, 2, 3)
 
+    @property
+    def convergence_seeds(self) -> tuple[int, ...]:
+        return (0,) if self.quick else tuple(range(10))
+
 
 @dataclass(frozen=True)
 class Job:

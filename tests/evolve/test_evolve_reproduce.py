@@ -19,6 +19,7 @@ EXPERIMENTS = (
     "deviations",
     "weights",
     "heldout",
+    "convergence",
 )
 
 
@@ -46,7 +47,7 @@ def test_every_figure_of_the_report_is_written(quick_report):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, name
     # every table has a header row, a rule and at least one row
     tables = re.findall(r"^\|.*\|\n\|(?:---\|)+\n(?:\|.*\|\n)+", report, flags=re.M)
-    assert len(tables) >= 10
+    assert len(tables) >= 12
 
 
 @pytest.mark.slow
