@@ -86,10 +86,9 @@ def main(argv: list[str] | None = None) -> int:
         slope_recognition=not args.no_slope_recognition,
     )
     sim = HunterSim(SimConfig(course=args.course, switches=switches), GaitParams())
-    task = TrotTask.for_sim(sim)
+    task = TrotTask()
     sim.add_listener(task)
-    sim.reset(start_x=task.start_x)
-    task.reset(sim)
+    task.initialize_episode(sim)
     if args.viewer:
         import mujoco.viewer
 

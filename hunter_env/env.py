@@ -282,7 +282,9 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
         # -- simulation, task and spaces ------------------------------------------------------
         self._set_gait(self._args.gait)
+        self.task = TrotTask(self._args.score)
         self._build(self._args.config)
+        self.task.initialize_episode(self.sim)
         self.action_space = action_space()  # float32; step() takes float64 unrounded
         self._obs_low, self._obs_high = observation_bounds(self.sim.model)
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float64)
@@ -298,22 +300,17 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self._gait_info = {name: float(getattr(gait, name)) for name in GAIT_OPTION_CONTRACT.names}
 
     def _build(self, config: SimConfig) -> None:
-        """A new simulation of ``config`` and its task (the task listens to it)."""
+        """A new simulation of ``config``, the task listening to it."""
         self._close_render()
         self.sim = HunterSim(config, gait_of(default_action(), self._gait))
-        self._new_task()
+        self.sim.add_listener(self.task)
         if self.render_mode == "human":
             self._viewer = HumanViewer()
             self.sim.add_listener(self._viewer)
 
-    def _new_task(self) -> None:
-        """The task on the simulation, for its gait period (the score's cycle-average window)."""
-        self.task = TrotTask.for_sim(self.sim, self._args.score)
-        self._task_period_s = self.sim.params.period_s
-        self.sim.add_listener(self.task)
-
     def _start_episode(self) -> None:
-        """Bookkeeping after ``sim.reset``: the running return and the last good read-out."""
+        """Bookkeeping after the task started the episode: the running return and the last good
+        read-out."""
         self._return = 0.0
         self._obs = np.clip(observe(self.sim), self._obs_low, self._obs_high)
         self._score_info = self.task.breakdown()
@@ -343,11 +340,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
             self._build(config)
         else:
             self.sim.set_params(gait_of(default_action(), gait))
-            if gait.period_s != self._task_period_s:  # a new task for the new score window
-                self.sim.remove_listener(self.task)
-                self._new_task()
-        self.sim.reset(self.np_random, self.reset_noise_scale, start_x=self.task.start_x)
-        self.task.reset(self.sim)
+        self.task.initialize_episode(self.sim, self.np_random, self.reset_noise_scale)
         self._start_episode()
         if self._viewer is not None:
             self._viewer.sync(self.sim, force=True)

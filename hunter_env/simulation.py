@@ -1,12 +1,14 @@
 """The closed loop: MuJoCo physics, HUNTER's sensors and the trot controller at its own rate.
 
 Physics + sensors + controller only; what the robot is asked to do (start, goal, falls, the
-score) is the task, :class:`hunter_env.task.TrotTask`. One :meth:`HunterSim.control_step` runs
-the controller on the last sensor read-out (:meth:`~HunterSim.act`), advances the physics by
-``control_dt / physics_dt`` MuJoCo steps (:meth:`~HunterSim.advance`) and reads the sensors
-again (:meth:`~HunterSim.sense`); :meth:`HunterSim.run` is the one stepping loop (the env, the
-demo, the recordings and the paper studies all use it). The controller step and the read-out
-are compiled (``hunter_env/control/kernel.py``, :func:`hunter_env.sensors.trunk_readout`).
+score) is the task, :class:`hunter_env.task.TrotTask`, which starts each episode through
+:meth:`HunterSim.reset_context` (the simulation never imports it). One
+:meth:`HunterSim.control_step` runs the controller on the last sensor read-out
+(:meth:`~HunterSim.act`), advances the physics by ``control_dt / physics_dt`` MuJoCo steps
+(:meth:`~HunterSim.advance`) and reads the sensors again (:meth:`~HunterSim.sense`);
+:meth:`HunterSim.run` is the one stepping loop (the env, the demo, the recordings and the paper
+studies all use it). The controller step and the read-out are compiled
+(``hunter_env/control/kernel.py``, :func:`hunter_env.sensors.trunk_readout`).
 
 Listeners (``sim.add_listener(obj)``) observe the loop: ``obj.on_control_step(sim)`` after every
 control step, ``obj.on_physics_step(sim)`` after every physics step. Both are optional; while no
@@ -15,6 +17,8 @@ listener has ``on_physics_step``, a control step's physics steps run in one ``mj
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,7 +29,6 @@ from hunter_env import _validate as check
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
 from hunter_env.sensors import HunterSensors, trunk_readout
-from hunter_env.task import START_X
 from hunter_env.terrain import Course
 
 #: default control period (s): the controller runs at 100 Hz, the physics at 500 Hz
@@ -121,23 +124,15 @@ class HunterSim:
         self._on_physics = bound("on_physics_step")
 
     # -- episode --------------------------------------------------------------------------------
-    def reset(
-        self,
-        rng: np.random.Generator | None = None,
-        noise_scale: float = 0.0,
-        start_x: float = START_X,
-    ) -> None:
-        """The home pose with the trunk at world x ``start_x`` on the surface; with
-        ``noise_scale`` > 0, uniform noise of that size on the joint angles and velocities."""
+    @contextmanager
+    def reset_context(self) -> Iterator[mujoco.MjData]:
+        """Start an episode (dm_control's ``Physics.reset_context``): the state is set to the
+        model's home keyframe (trunk at world x 0, soles on z = 0), the ``with`` body may move it
+        (a task places the robot at its start, :meth:`hunter_env.task.TrotTask.initialize_episode`),
+        then MuJoCo's forward pass, a fresh controller, the heading of yaw 0 and a read-out."""
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home"))
-        d.qpos[0] = start_x
-        d.qpos[2] += float(self.course.height(start_x))
-        if noise_scale > 0.0:
-            rng = rng or np.random.default_rng()
-            d.qpos[7:] += rng.uniform(-noise_scale, noise_scale, 12)
-            d.qvel[6:] += rng.uniform(-noise_scale, noise_scale, 12)
-            d.ctrl[:] = d.qpos[7:]
+        yield d
         mujoco.mj_forward(m, d)
         self.controller.reset()
         self.yaw0 = self.sensors.rpy(d)[2]
@@ -155,6 +150,11 @@ class HunterSim:
         self._readout = np.zeros(7)
         self._force = self._readout[3:]
         self.sense()
+
+    def reset(self) -> None:
+        """The home keyframe as it is (:meth:`reset_context` with nothing moved)."""
+        with self.reset_context():
+            pass
 
     def forward(self) -> None:
         """After moving the state by hand: MuJoCo's forward pass and a fresh sensor read-out

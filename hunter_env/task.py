@@ -4,23 +4,25 @@ episode, and the paper's score, Eq (4), tracked at the control rate.
 The task is a listener of a :class:`~hunter_env.simulation.HunterSim`: attached with
 ``sim.add_listener(task)``, its :meth:`TrotTask.on_control_step` runs after every control step's
 physics, feeds the score tracker and sets :attr:`TrotTask.last_event`, at which
-``HunterSim.run(n, task)`` stops. It reads the simulation (trunk position, body angles, the
-instability flag) and never changes it.
+``HunterSim.run(n, task)`` stops. It changes the simulation only to start an episode
+(:meth:`TrotTask.initialize_episode`); after that it reads it (trunk position, body angles, the
+instability flag).
 
-    sim.reset(rng, noise_scale, start_x=task.start_x)
-    task.reset(sim)
+    task.initialize_episode(sim, rng, noise_scale)
     event = sim.run(control_steps, task)  # UNSTABLE, FELL, FINISHED or None
     task.breakdown()                      # Eq (4) terms, names.SCORE_KEYS + MEASURED_KEYS
 
 An episode that falls is scored as read at the fall (``hunter_env/score.py``: under the monotone
 reading, the fall limit for P and R, 180 deg for Y, S_vmin = S_vmax = 0), from the FELL event on
-until the next :meth:`TrotTask.reset`.
+until the next :meth:`TrotTask.initialize_episode`.
 """
 
 from __future__ import annotations
 
 import math
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from hunter_env.score import ScoreParams, ScoreTracker
 from hunter_env.terrain import Course
@@ -40,52 +42,53 @@ UNSTABLE, FELL, FINISHED = "unstable", "fell", "finished"
 
 
 class TrotTask:
-    """Trot along ``course`` from ``start_x`` past the course's goal without falling; the score
-    is Eq (4) of the trot so far (:class:`~hunter_env.score.ScoreTracker`).
+    """Trot along the simulation's course from ``start_x`` past the course's goal without
+    falling; the score is Eq (4) of the trot so far (:class:`~hunter_env.score.ScoreTracker`).
 
-    ``period_s`` (the gait period T), ``control_dt`` and ``start_ramp_s`` set the tracker's
-    cycle-average window and when it starts recording V1, V2 (one period after the ramp).
+    The task starts each episode itself (:meth:`initialize_episode`, as dm_control's tasks do):
+    it places the robot, applies the reset noise and builds the score's cycle-average window
+    from the episode's gait period, so one task serves every episode of every simulation it is
+    attached to.
     """
 
-    def __init__(
-        self,
-        course: Course,
-        score: ScoreParams,
-        period_s: float,
-        control_dt: float,
-        start_ramp_s: float,
-        start_x: float = START_X,
-    ) -> None:
-        self.course = course
-        self.tracker = ScoreTracker(score, period_s, control_dt, start_ramp_s)
+    def __init__(self, score: ScoreParams | None = None, start_x: float = START_X) -> None:
+        self.score = score or ScoreParams()
         self.start_x = float(start_x)
-        #: world x the trunk must pass to finish (1 m onto the course's final segment)
-        self.goal_x = course.goal_x
+        #: the episode's course, goal and score tracker (set by :meth:`initialize_episode`)
+        self.course: Course | None = None
+        self.tracker: ScoreTracker | None = None
+        #: world x the trunk must pass to reach the end (1 m onto the course's final segment)
+        self.goal_x = math.nan
         #: the course distance (m) of the start: distances are counted from there
-        self.start_distance = float(course.arc_length(self.start_x))
+        self.start_distance = math.nan
         #: the event after the last control step (None: the episode goes on)
         self.last_event: str | None = None
-        #: a FELL event happened since :meth:`reset`: the score is read at the fall
+        #: a FELL event happened since the episode started: the score is read at the fall
         self.has_fallen = False
 
-    @classmethod
-    def for_sim(
-        cls, sim: HunterSim, score: ScoreParams | None = None, start_x: float = START_X
-    ) -> TrotTask:
-        """The task on ``sim``'s course with its gait period, control period and start ramp."""
-        return cls(
-            sim.course,
-            score or ScoreParams(),
-            sim.params.period_s,
-            sim.config.control_dt,
-            sim.params.start_ramp_s,
-            start_x,
-        )
-
     # -- episode ---------------------------------------------------------------------------------
-    def reset(self, sim: HunterSim) -> None:
-        """Start an episode; call after ``sim.reset(..., start_x=task.start_x)``."""
-        self.tracker.reset(0.0)
+    def initialize_episode(
+        self, sim: HunterSim, rng: np.random.Generator | None = None, noise_scale: float = 0.0
+    ) -> None:
+        """Start an episode on ``sim``: the home pose with the trunk at world x ``start_x`` on
+        the course's surface; with ``noise_scale`` > 0, uniform noise of that size on the joint
+        angles (rad) and velocities (rad/s), drawn from ``rng``; the score window of ``sim``'s
+        gait period (its control clock's whole number of steps) and start-up ramp."""
+        with sim.reset_context() as d:
+            d.qpos[0] = self.start_x
+            d.qpos[2] += float(sim.course.height(self.start_x))
+            if noise_scale > 0.0:
+                rng = rng or np.random.default_rng()
+                d.qpos[7:] += rng.uniform(-noise_scale, noise_scale, 12)  # the 12 joints
+                d.qvel[6:] += rng.uniform(-noise_scale, noise_scale, 12)
+                d.ctrl[:] = d.qpos[7:]
+        self.course = sim.course
+        self.goal_x = self.course.goal_x
+        self.start_distance = float(self.course.arc_length(self.start_x))
+        params = sim.params
+        self.tracker = ScoreTracker(
+            self.score, params.period_s, sim.config.control_dt, params.start_ramp_s
+        )
         self.last_event = None
         self.has_fallen = False
 

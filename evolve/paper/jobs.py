@@ -139,9 +139,8 @@ def simulate(job: Job) -> dict[str, Any]:
         **dict(job.sim),
     )
     sim = HunterSim(config, GaitParams(**dict(job.gait)))
-    task = TrotTask.for_sim(sim)
-    sim.reset(np.random.default_rng(job.seed), job.noise, start_x=task.start_x)
-    task.reset(sim)
+    task = TrotTask()
+    task.initialize_episode(sim, np.random.default_rng(job.seed), job.noise)
     readouts = ControlReadouts(sim, job.record)
     feet = FootRecorder(sim) if job.record_feet else None
     for listener in (task, readouts, feet):

@@ -29,8 +29,9 @@ from hunter_env.control.gait import GaitParams
 from hunter_env.control.jit import jit_disabled
 from hunter_env.sensors import trunk_readout
 from hunter_env.simulation import HunterSim, SimConfig
+from hunter_env.task import TrotTask
 sim = HunterSim(SimConfig(course="slope2"), GaitParams(foot_height_m=0.05, mass_kg=12.0))
-sim.reset(np.random.default_rng(7), 0.02)
+TrotTask().initialize_episode(sim, np.random.default_rng(7), 0.02)
 for gait in (GaitParams(foot_height_m=0.05, mass_kg=12.0), GaitParams(stride_m=0.07)):
     sim.set_params(gait)
     sim.run(150)
@@ -62,10 +63,9 @@ def test_the_plain_python_path_gives_the_same_episode_bit_for_bit():
 
 def test_the_control_step_allocates_nothing_and_compiles_once():
     sim = HunterSim(SimConfig(course="slope1"))
-    task = TrotTask.for_sim(sim)
+    task = TrotTask()
     sim.add_listener(task)
-    sim.reset(start_x=task.start_x)
-    task.reset(sim)
+    task.initialize_episode(sim)
     sim.run(300, task)
     signatures = (len(kn.control_step.signatures), len(trunk_readout.signatures))
     c = sim.controller

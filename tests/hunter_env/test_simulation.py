@@ -10,7 +10,7 @@ import pytest
 from hunter_env.model import DEFAULT_TIMESTEP, build_model
 from hunter_env.sensors import HunterSensors
 from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task import START_X
+from hunter_env.task import START_X, TrotTask
 
 
 def stand(seconds=5.0, course="flat"):
@@ -92,8 +92,11 @@ def test_sim_config_rejects_bad_timesteps(physics_dt, control_dt, pattern):
 
 
 # -- the closed loop ---------------------------------------------------------------------------
-def test_reset_places_the_robot_at_the_start_on_the_surface():
+def test_reset_is_the_home_keyframe_and_the_task_places_the_robot_at_its_start():
     sim = HunterSim(SimConfig(course="slope2"))
+    assert sim.trunk_x == 0.0 and sim.time == 0.0  # the keyframe: the sim knows no start
+    assert sim.data.qpos.tolist() == sim.model.key_qpos[0].tolist()
+    TrotTask().initialize_episode(sim)
     assert sim.trunk_x == START_X and sim.time == 0.0
     assert sim.height_over_terrain() == pytest.approx(0.445, abs=1e-12)
     assert sim.trunk_position()[0] == START_X
@@ -101,7 +104,7 @@ def test_reset_places_the_robot_at_the_start_on_the_surface():
     assert sim.rpy() == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
     # the controller's expected stance load uses the model's mass, given once at construction
     assert sim.total_mass == pytest.approx(24.0) and sim.controller.robot_mass_kg == sim.total_mass
-    sim.reset(start_x=1.0)
+    TrotTask(start_x=1.0).initialize_episode(sim)
     assert sim.trunk_x == 1.0 and sim.height_over_terrain() == pytest.approx(0.445, abs=1e-12)
     for k in range(1, 11):
         sim.control_step()
@@ -110,7 +113,7 @@ def test_reset_places_the_robot_at_the_start_on_the_surface():
 
 def run_sim(seed, steps=120, noise=0.02):
     sim = HunterSim(SimConfig(course="flat"))
-    sim.reset(rng=np.random.default_rng(seed), noise_scale=noise)
+    TrotTask().initialize_episode(sim, np.random.default_rng(seed), noise)
     start = sim.data.qpos.copy()
     for _ in range(steps):
         sim.control_step()
@@ -130,7 +133,7 @@ def test_same_seed_gives_bit_identical_states():
     assert 0.0 < np.abs(start_a[7:] - key).max() <= 0.02
     assert np.abs(end_a - start_a).max() > 1e-3
     # a sim reset with the same seed repeats its own run exactly
-    sim.reset(rng=np.random.default_rng(11), noise_scale=0.02)
+    TrotTask().initialize_episode(sim, np.random.default_rng(11), 0.02)
     for _ in range(120):
         sim.control_step()
     assert sim.data.qpos.tobytes() == end_a.tobytes()
@@ -168,7 +171,7 @@ class Counter:
 
 
 def trot(sim, steps=150):
-    sim.reset(rng=np.random.default_rng(3), noise_scale=0.02)
+    TrotTask().initialize_episode(sim, np.random.default_rng(3), 0.02)
     sim.run(steps)
     return sim.data.qpos.tobytes(), sim.data.qvel.tobytes(), sim.rpy(), sim.foot_force_n
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from hunter_env.control.gait import GaitParams
 from hunter_env.names import FITNESS_KEYS, MEASURED_KEYS, SCORE_KEYS
 from hunter_env.score import ScoreParams, fall_score
 from hunter_env.simulation import HunterSim, SimConfig
@@ -29,9 +30,8 @@ def sim():
 
 
 def fresh(sim, **task_kwargs):
-    task = TrotTask.for_sim(sim, **task_kwargs)
-    sim.reset(start_x=task.start_x)
-    task.reset(sim)
+    task = TrotTask(**task_kwargs)
+    task.initialize_episode(sim)
     return task
 
 
@@ -59,7 +59,7 @@ def test_the_task_owns_start_goal_and_limits(sim):
     assert (FALL_HEIGHT_M, FALL_ANGLE_RAD) == (0.22, math.radians(50.0))
     assert FALL_ANGLE_DEG == math.degrees(FALL_ANGLE_RAD) == 50.0
     assert task.distance(sim) == 0.0 and task.event(sim) is None and task.last_event is None
-    assert TrotTask.for_sim(sim, start_x=1.0).start_distance == 1.0  # flat before 1.5 m
+    assert fresh(sim, start_x=1.0).start_distance == 1.0  # flat before 1.5 m
 
 
 def test_a_trunk_below_the_fall_height_is_fell(sim):
@@ -94,7 +94,7 @@ def test_a_trunk_past_the_goal_is_finished_and_the_order_is_unstable_fell_finish
     assert task.event(sim) == FELL
     sim.unstable = True  # and instability comes first
     assert task.event(sim) == UNSTABLE
-    sim.reset()
+    task.initialize_episode(sim)
     assert not sim.unstable
 
 
@@ -122,18 +122,17 @@ def test_on_control_step_samples_the_score_and_sets_last_event(sim):
     place(sim, task.goal_x + 0.2)
     task.on_control_step(sim)
     assert task.last_event == FINISHED
-    task.reset(sim)
+    task.initialize_episode(sim)
     assert task.last_event is None and task.breakdown()["P"] == 0.0
 
 
 def test_run_stops_at_the_tasks_first_event():
     sim = HunterSim(SimConfig(course="flat"))
-    task = TrotTask.for_sim(sim)
+    task = TrotTask()
     with pytest.raises(ValueError, match="add_listener"):
         sim.run(5, task)  # a task that does not listen would never see an event
     sim.add_listener(task)
-    sim.reset(start_x=task.start_x)
-    task.reset(sim)
+    task.initialize_episode(sim)
     assert sim.run(10, task) is None and sim.time == pytest.approx(0.1)
     sim.data.qpos[3:7] = [math.cos(math.radians(40)), math.sin(math.radians(40)), 0.0, 0.0]
     assert sim.run(100, task) == FELL
@@ -167,14 +166,40 @@ def test_a_fall_is_scored_at_the_fall_until_reset(sim, reading):
     place(sim, 0.6)  # upright again: the episode fell all the same
     task.on_control_step(sim)
     assert task.last_event is None and task.breakdown() == fell
-    task.reset(sim)
+    task.initialize_episode(sim)
     assert not task.has_fallen and task.breakdown()["P"] == 0.0
 
 
 def test_a_short_course_task_on_its_own_course():
     course = Course([(3.0, 0.0)])
     sim = HunterSim(SimConfig(course=course))
-    task = TrotTask(course, ScoreParams(), 0.8, 0.01, 1.0, start_x=0.5)
+    task = TrotTask(ScoreParams(), start_x=0.5)
+    task.initialize_episode(sim)
     assert task.goal_x == 2.0 and task.start_distance == 0.5
-    sim.reset(start_x=task.start_x)
     assert sim.trunk_x == 0.5 and np.isclose(task.distance(sim), 0.0)
+
+
+def test_the_task_builds_its_score_window_from_each_episodes_gait_period():
+    sim = HunterSim(SimConfig(course="flat"))
+    task = TrotTask()
+    task.initialize_episode(sim)
+    assert (task.tracker.window, task.tracker.period_s) == (80, 0.8)
+    sim.set_params(GaitParams(period_s=0.643))  # a whole number of control steps: 64
+    task.initialize_episode(sim)
+    assert task.tracker.window == 64 and task.tracker.period_s == 64 * 0.01
+    assert task.tracker.warmup_s == sim.params.start_ramp_s
+
+
+def test_reset_noise_is_drawn_from_the_generator_within_its_size():
+    sim = HunterSim(SimConfig(course="flat"))
+    task = TrotTask()
+    task.initialize_episode(sim, np.random.default_rng(5), 0.02)
+    first = sim.data.qpos.copy(), sim.data.qvel.copy()
+    key = sim.model.key_qpos[0]
+    assert 0.0 < np.abs(first[0][7:] - key[7:]).max() <= 0.02
+    assert 0.0 < np.abs(first[1][6:]).max() <= 0.02 and not first[1][:6].any()
+    assert sim.data.ctrl.tolist() == sim.data.qpos[7:].tolist()
+    task.initialize_episode(sim, np.random.default_rng(5), 0.02)
+    assert sim.data.qpos.tobytes() == first[0].tobytes()
+    task.initialize_episode(sim)  # no noise: the home pose at the start
+    assert sim.data.qpos[7:].tolist() == key[7:].tolist()
