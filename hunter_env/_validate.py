@@ -29,15 +29,21 @@ def number(
     minimum: float = 0.0,
     strict: bool = False,
     what: str = "number",
+    maximum: float = math.inf,
+    unit: str = "",
 ) -> float:
-    """A finite real number (not a bool) >= ``minimum`` (> with ``strict``), as a float."""
+    """A finite real number (not a bool) >= ``minimum`` (> with ``strict``) and <= ``maximum``,
+    as a float. With a finite ``maximum`` the message gives the interval, ``unit`` after it."""
     ok = isinstance(value, _NUMBER) and not isinstance(value, (bool, np.bool_))
     if ok and math.isfinite(value) and (value > minimum if strict else value >= minimum):
-        return float(value)
-    rel = ">" if strict else ">="
-    raise ValueError(
-        f"{_prefix(where, name)} must be a finite {what} {rel} {minimum:g}, got {value!r}"
-    )
+        if value <= maximum:
+            return float(value)
+    if math.isfinite(maximum):
+        low = "(" if strict else "["
+        allowed = f"in {low}{minimum:g}, {maximum:g}]{unit}"
+    else:
+        allowed = f"{'>' if strict else '>='} {minimum:g}{unit}"
+    raise ValueError(f"{_prefix(where, name)} must be a finite {what} {allowed}, got {value!r}")
 
 
 def integer(where: str, name: str, value: Any, minimum: int = 1) -> int:

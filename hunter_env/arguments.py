@@ -7,7 +7,6 @@ per-episode draw of the domain randomization they switch on (also without an env
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
@@ -16,6 +15,7 @@ import numpy as np
 from gymnasium.utils import EzPickle, seeding
 
 from hunter_env import _validate as check
+from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.model import ContactParams
 from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
@@ -28,18 +28,14 @@ ARG = "HunterEnv argument"
 OPTION = "HunterEnv reset option"
 #: the keys ``reset(options=...)`` reads
 OPTION_KEYS = ("gait",)
-_NUMBER = (int, float, np.integer, np.floating)
 
 
-def whole_control_periods(period_s: float, control_dt: float) -> float:
-    """``period_s`` rounded to the nearest whole number n >= 1 of control periods: n control_dt
-    (s), written to 12 decimals so that 0.64 s at 0.01 s reads 0.64, not 0.6400000000000001."""
-    n = max(1, round(period_s / control_dt))
-    return round(n * control_dt, 12)
+def _unit(name: str) -> str:
+    return " s" if name.endswith("_s") else ""
 
 
 def _bounds(name: str, low: float, high: float) -> str:
-    return f"[{low:g}, {high:g}]" + (" s" if name.endswith("_s") else "")
+    return f"[{low:g}, {high:g}]{_unit(name)}"
 
 
 #: (name, low, high) of each gait option, and what an error message says is allowed
@@ -121,8 +117,7 @@ class EnvArguments:
             ARG, "damping_n_s_per_m", GaitParams, damping_n_s_per_m=kwargs["damping_n_s_per_m"]
         )
         cycles = check.integer(ARG, "cycles_per_step", kwargs["cycles_per_step"])
-        per_cycle = gait.period_s / float(control_dt)
-        if abs(per_cycle - round(per_cycle)) > 1e-6:
+        if not clock.is_whole(gait.period_s, float(control_dt)):
             raise ValueError(
                 f"{ARG} control_dt ({control_dt} s) must divide the gait "
                 f"period ({gait.period_s} s) into whole control steps"
@@ -180,14 +175,14 @@ class EnvArguments:
         """Control steps per env step: ``cycles_per_step`` gait periods of ``period_s`` (a whole
         number of control periods: the default's is checked by :meth:`parse`, an option's
         rounded by :meth:`episode_gait`)."""
-        return self.cycles_per_step * round(period_s / float(self.config.control_dt))
+        return self.cycles_per_step * clock.steps_in(period_s, float(self.config.control_dt))
 
     def episode_gait(self, options: Any) -> GaitParams:
         """The episode's base gait from ``reset``'s ``options``: the env's (``self.gait``) for
         None or without a "gait" key, else with the GaitParams fields of ``options["gait"]`` set
         (:data:`~hunter_env.names.GAIT_OPTION_NAMES`, each a finite number within its bounds;
-        the period then rounded by :func:`whole_control_periods`). ValueError naming the key and
-        what is allowed otherwise."""
+        the period then rounded by :func:`hunter_env.clock.whole_period`). ValueError naming the
+        key and what is allowed otherwise."""
         if options is None:
             return self.gait
         if not isinstance(options, Mapping):
@@ -214,18 +209,15 @@ class EnvArguments:
             raise ValueError(f"{OPTION} gait: unknown key(s) {', '.join(unknown)}; {_ALLOWED}")
         values = {}
         for name, low, high in _GAIT_OPTIONS:
-            if name not in gait:
-                continue
-            value = gait[name]
-            ok = isinstance(value, _NUMBER) and not isinstance(value, (bool, np.bool_))
-            if not (ok and math.isfinite(value) and low <= value <= high):
-                raise ValueError(
-                    f"{OPTION} gait.{name} must be a finite number in "
-                    f"{_bounds(name, low, high)}, got {value!r}; {_ALLOWED}"
-                )
-            values[name] = float(value)
+            if name in gait:
+                try:
+                    values[name] = check.number(
+                        OPTION, f"gait.{name}", gait[name], low, maximum=high, unit=_unit(name)
+                    )
+                except ValueError as err:
+                    raise ValueError(f"{err}; {_ALLOWED}") from None
         if "period_s" in values:
-            values["period_s"] = whole_control_periods(
+            values["period_s"] = clock.whole_period(
                 values["period_s"], float(self.config.control_dt)
             )
         return replace(self.gait, **values)

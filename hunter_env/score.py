@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hunter_env import _validate as check
+from hunter_env import clock
 
 #: the readings of an episode for Eq (4) (``ScoreParams.score_reading``), the default first
 SCORE_READINGS = ("monotone", "paper")
@@ -196,7 +197,7 @@ class ScoreTracker:
         self, params: ScoreParams, period_s: float, control_dt_s: float, warmup_s: float
     ) -> None:
         self.params = params
-        self.window = max(1, round(period_s / control_dt_s))
+        self.window = clock.steps_in(period_s, control_dt_s)
         self.period_s = self.window * control_dt_s
         self.warmup_s = warmup_s
         self._ring = np.zeros(self.window)

@@ -26,6 +26,7 @@ import mujoco
 import numpy as np
 
 from hunter_env import _validate as check
+from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
 from hunter_env.sensors import HunterSensors, trunk_readout
@@ -51,13 +52,12 @@ class SimConfig:
         and control_dt is a whole multiple of physics_dt."""
         for name in ("physics_dt", "control_dt"):
             check.number("", name, getattr(self, name), strict=True, what="number of seconds")
-        n = self.control_dt / self.physics_dt
-        if abs(n - round(n)) > 1e-6 or round(n) < 1:
+        if not clock.is_whole(self.control_dt, self.physics_dt):
             raise ValueError(
                 f"control_dt ({self.control_dt} s) must be a whole multiple of physics_dt "
                 f"({self.physics_dt} s)"
             )
-        return int(round(n))
+        return clock.steps_in(self.control_dt, self.physics_dt)
 
 
 class HunterSim:

@@ -14,7 +14,7 @@ from env_testutil import bits, make, random_actions
 
 from hunter_env import names
 from hunter_env.actions import default_action
-from hunter_env.arguments import whole_control_periods
+from hunter_env.clock import whole_period
 from hunter_env.control.gait import GaitParams
 from hunter_env.env import HunterEnv
 from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
@@ -132,7 +132,7 @@ def test_beta_and_gamma_act_through_the_centre_point_movement_only(gait):
     ],
 )
 def test_the_period_is_rounded_to_whole_control_periods(period, control_dt, expected):
-    assert whole_control_periods(period, control_dt) == expected
+    assert whole_period(period, control_dt) == expected
     env = make(steps=1, control_dt=control_dt)
     _, info = env.reset(seed=0, options={"gait": {"period_s": period}})
     assert info["gait"]["period_s"] == expected == env.unwrapped.sim.params.period_s
