@@ -36,7 +36,7 @@ from hunter_env.observation import observation_bounds, observe
 from hunter_env.render import FrameRenderer, HumanViewer
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task import FELL, FINISHED, UNSTABLE, TrotTask
+from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
 
 _CONTACT, _SCORE = ContactParams(), ScoreParams()
 
@@ -350,7 +350,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
         sim, task = self.sim, self.task
         sim.set_params(gait_of(clip_action(action), self._gait))
         event = sim.run(self._control_steps, task)
-        unstable, fell, success = event == UNSTABLE, event == FELL, event == FINISHED
+        unstable, fell, success = event == UNSTABLE, event == FELL, event == REACHED_END
         reward = 0.0
         if not unstable:
             obs, score = observe(sim), task.breakdown()

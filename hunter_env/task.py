@@ -9,7 +9,7 @@ physics, feeds the score tracker and sets :attr:`TrotTask.last_event`, at which
 instability flag).
 
     task.initialize_episode(sim, rng, noise_scale)
-    event = sim.run(control_steps, task)  # UNSTABLE, FELL, FINISHED or None
+    event = sim.run(control_steps, task)  # UNSTABLE, FELL, REACHED_END or None
     task.breakdown()                      # Eq (4) terms, names.SCORE_KEYS + MEASURED_KEYS
 
 An episode that falls is scored as read at the fall (``hunter_env/score.py``: under the monotone
@@ -37,8 +37,9 @@ FALL_HEIGHT_M = 0.22
 FALL_ANGLE_RAD = math.radians(50.0)
 #: the same limit in degrees, as the score reads a fall (exactly ``math.degrees(FALL_ANGLE_RAD)``)
 FALL_ANGLE_DEG = math.degrees(FALL_ANGLE_RAD)
-#: the events that end an episode (:meth:`TrotTask.event`)
-UNSTABLE, FELL, FINISHED = "unstable", "fell", "finished"
+#: the events that end an episode (:meth:`TrotTask.event`); REACHED_END is Gymnasium's
+#: ``is_success`` in the env's info
+UNSTABLE, FELL, REACHED_END = "unstable", "fell", "reached_end"
 
 
 class TrotTask:
@@ -105,13 +106,13 @@ class TrotTask:
 
     # -- read-outs -------------------------------------------------------------------------------
     def _event(self, unstable: bool, x: float, z: float, roll: float, pitch: float) -> str | None:
-        """The episode's end in that state, checked in order: UNSTABLE, FELL, FINISHED; None."""
+        """The episode's end in that state, checked in order: UNSTABLE, FELL, REACHED_END; None."""
         if unstable:
             return UNSTABLE
         if self._fallen(x, z, roll, pitch):
             return FELL
         if x >= self.goal_x:
-            return FINISHED
+            return REACHED_END
         return None
 
     def _fallen(self, x: float, z: float, roll: float, pitch: float) -> bool:
@@ -133,7 +134,7 @@ class TrotTask:
         return sim.trunk_x >= self.goal_x
 
     def event(self, sim: HunterSim) -> str | None:
-        """What ends an episode in ``sim``'s state now: UNSTABLE, FELL, FINISHED, or None
+        """What ends an episode in ``sim``'s state now: UNSTABLE, FELL, REACHED_END, or None
         (checked in that order: ``sim.unstable``, :meth:`fell`, :meth:`reached_end`)."""
         x, _, z = sim.trunk_position()
         roll, pitch, _ = sim.rpy()

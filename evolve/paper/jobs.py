@@ -20,12 +20,12 @@ from hunter_env.model import ContactParams
 from hunter_env.names import LEGS, MEASURED_KEYS, SCORE_KEYS
 from hunter_env.score import read_episode, score_terms
 from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import FELL, FINISHED, UNSTABLE, TrotTask
+from hunter_env.task import REACHED_END, TrotTask
 
 #: reset noise of every repeated simulation (rad, rad/s), as in the model card's studies
 NOISE_RAD = 0.02
-#: what ends a simulation, as the report names it (no event: "time")
-OUTCOMES = {UNSTABLE: "unstable", FELL: "fell", FINISHED: "finished"}
+#: the outcome of a simulation that no event ended (the task's events name the others)
+TIME = "time"
 #: the per-control-step trace of a recorded job
 TRACE_KEYS = ("t", "x", "roll", "pitch", "yaw", "stage", "p", "stiffness", "feet", "slope_estimate")
 
@@ -152,11 +152,11 @@ def simulate(job: Job) -> dict[str, Any]:
     return {
         "label": job.label,
         "job": asdict(job),
-        "outcome": OUTCOMES.get(event, "time"),
+        "outcome": event or TIME,
         "seconds": sim.time,
         "distance_m": task.distance(sim),
         "reached_top": bool(readouts.reached_top),
-        "reached_end": event == FINISHED,
+        "reached_end": event == REACHED_END,
         "slip_m_s": readouts.slip_m_s,
         **{k: score[k] for k in SCORE_KEYS + MEASURED_KEYS},
         # the same episode under the paper's literal reading

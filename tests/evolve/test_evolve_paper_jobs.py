@@ -54,7 +54,7 @@ def test_summarize_counts_outcomes_and_averages():
         {
             "reached_top": True,
             "reached_end": True,
-            "outcome": "finished",
+            "outcome": "reached_end",
             "distance_m": 4.0,
             "P": 10.0,
             "R": 2.0,

@@ -16,7 +16,7 @@ from hunter_env.task import (
     FALL_ANGLE_RAD,
     FALL_HEIGHT_M,
     FELL,
-    FINISHED,
+    REACHED_END,
     START_X,
     UNSTABLE,
     TrotTask,
@@ -84,12 +84,12 @@ def test_a_trunk_tilted_past_the_fall_angle_is_fell(sim, axis):
         assert task.event(sim) == FELL
 
 
-def test_a_trunk_past_the_goal_is_finished_and_the_order_is_unstable_fell_finished(sim):
+def test_a_trunk_past_the_goal_reached_the_end_and_the_order_is_unstable_fell_reached_end(sim):
     task = fresh(sim)
     place(sim, task.goal_x - 0.01)
     assert not task.reached_end(sim) and task.event(sim) is None
     place(sim, task.goal_x + 0.01)
-    assert task.reached_end(sim) and task.event(sim) == FINISHED
+    assert task.reached_end(sim) and task.event(sim) == REACHED_END
     place(sim, task.goal_x + 0.01, height_over_terrain=0.1)  # fell past the goal: fell
     assert task.event(sim) == FELL
     sim.unstable = True  # and instability comes first
@@ -121,7 +121,7 @@ def test_on_control_step_samples_the_score_and_sets_last_event(sim):
     assert score["S_theta"] == pytest.approx(100.0 / (2.0 * 10.0 + 4.0 + score["Y"] + 1.0))
     place(sim, task.goal_x + 0.2)
     task.on_control_step(sim)
-    assert task.last_event == FINISHED
+    assert task.last_event == REACHED_END
     task.initialize_episode(sim)
     assert task.last_event is None and task.breakdown()["P"] == 0.0
 
