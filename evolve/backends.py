@@ -42,7 +42,7 @@ from typing import Any, ClassVar
 
 from evolve import fitness, workers
 from evolve.fitness import EvalResult, EvalSpec
-from evolve.pool import Batch, EvalClock, Event, WorkerPool, seconds
+from evolve.pool import Batch, EvalClock, Event, Loss, WorkerPool, seconds
 
 log = logging.getLogger("evolve")
 
@@ -200,7 +200,7 @@ class ProcessBackend(Backend):
         elif event.kind == "error" and i is not None:
             raise event.value
         elif event.kind == "died" and i is not None:
-            self._lost(batch, i, "died", event.value)
+            self._lost(batch, i, Loss("died", event.value))
         elif event.kind == "died" and not event.worker.ready:
             batch.start_deaths += 1
             batch.start_cause = event.value
@@ -208,18 +208,18 @@ class ProcessBackend(Backend):
         elif event.kind == "died":
             log.warning("a worker process died while idle (%s); replacing it", event.value)
 
-    def _lost(self, batch: Batch, i: int, what: str, cause: str) -> None:
-        attempts = batch.charge(i, cause)
+    def _lost(self, batch: Batch, i: int, loss: Loss) -> None:
+        attempts = batch.charge(i, loss)
         log.warning(
             "a worker process %s; %s (item %d, attempt %d of %d: %s)",
-            what,
+            loss.kind,
             "restarting the pool and re-running 1 unfinished evaluation(s)"
             if attempts < MAX_ATTEMPTS
             else "the evaluation it was running is given up",
             i,
             attempts,
             MAX_ATTEMPTS,
-            cause,
+            loss.cause,
         )
 
     def _watch(self, batch: Batch, pool: WorkerPool) -> None:
@@ -232,7 +232,7 @@ class ProcessBackend(Backend):
                 ended = pool.stop(worker)
                 self.restarts += 1
                 cause = f"no result within {seconds(running)} s ({self.clock.rule()}), {ended}"
-                self._lost(batch, i, "hung", cause)
+                self._lost(batch, i, Loss("hung", cause))
             elif verdict == "warn":
                 worker.warned = True
                 where = f"worker process {worker.pid}"

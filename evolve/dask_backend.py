@@ -46,6 +46,7 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import CancelledError
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
@@ -73,6 +74,17 @@ START_TOPIC = "evolve-evaluation-start"
 #: held while this process's env is used: a worker started with several threads still runs one
 #: evaluation at a time (the env of :mod:`evolve.workers` is one per process)
 _ENV_LOCK = threading.Lock()
+
+
+@dataclass
+class RunningTask:
+    """A task the client saw start: when (``time.monotonic()``), on which worker (address and
+    process id), and whether its long run was reported already."""
+
+    since: float
+    address: str
+    pid: int
+    warned: bool = False
 
 
 @contextlib.contextmanager
@@ -168,8 +180,8 @@ class DaskBackend(Backend):
         self.cluster: LocalCluster | None = None
         #: the tasks of the batch not collected yet: key -> future
         self._pending: dict[str, Any] = {}
-        #: key -> [time.monotonic() when its start was reported, worker address, pid, warned]
-        self._running: dict[str, list] = {}
+        #: key -> a task that reported its start and is not collected yet
+        self._running: dict[str, RunningTask] = {}
         self._running_lock = threading.Lock()
 
     @property
@@ -336,7 +348,7 @@ class DaskBackend(Backend):
         """The START_TOPIC handler (in the client's thread): a task started on a worker."""
         msg = event[1]
         with self._running_lock:  # perhaps another client's task: _watch drops those
-            self._running[msg["key"]] = [time.monotonic(), msg["worker"], msg["pid"], False]
+            self._running[msg["key"]] = RunningTask(time.monotonic(), msg["worker"], msg["pid"])
 
     def _watch(self) -> None:
         """Warn about long evaluations; kill the worker of one that timed out."""
@@ -346,16 +358,16 @@ class DaskBackend(Backend):
                 del self._running[key]  # another client's, or collected already
             running = [(k, e) for k, e in self._running.items() if not self._pending[k].done()]
         alive = self._worker_addresses() if running else set()
-        for key, entry in running:
-            since, address, pid, warned = entry
-            verdict = self.clock.verdict(now - since, warned)
+        for key, task in running:
+            since, address, pid = task.since, task.address, task.pid
+            verdict = self.clock.verdict(now - since, task.warned)
             if address not in alive or verdict == "stop":  # not alive: the task runs again
                 with self._running_lock:
                     self._running.pop(key, None)
             if address in alive and verdict == "stop":
                 self._stop_hung(key, address, pid, now - since)
             elif address in alive and verdict == "warn":
-                entry[3] = True
+                task.warned = True
                 where = f"Dask worker {address} (pid {pid})"
                 log.warning("%s", self.clock.long_warning(key, now - since, where))
 

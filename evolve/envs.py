@@ -12,8 +12,8 @@ a classmethod ``gait_option_contract()``; an env without one takes no gait genes
 An env's domain-randomization draw for a reset seed, without building it (what stratified
 scenarios are chosen by, :mod:`evolve.scenarios`), is the entry point's ``randomization_draw``
 (a static or class method taking the seed, the course and the DR keyword arguments, returning an
-object with ``.friction`` and ``.first_slope_deg``); for a HunterEnv (or a subclass) it is
-:func:`hunter_env.arguments.randomization_draw`.
+object with ``.friction`` and ``.first_slope_deg``; HunterEnv declares
+:func:`hunter_env.arguments.randomization_draw`).
 """
 
 from __future__ import annotations
@@ -145,17 +145,9 @@ def _contract(creator: Any, env_id: str, method: str) -> tuple[tuple, tuple, tup
 
 
 def _draw_function(creator: Any) -> Callable[..., Any] | None:
-    """The entry point's ``randomization_draw``, HunterEnv's for a HunterEnv, else None."""
+    """The entry point's declared ``randomization_draw`` (HunterEnv declares one), else None."""
     declared = getattr(creator, "randomization_draw", None)
-    if callable(declared):
-        return declared
-    hunter = ("hunter_env.env", "HunterEnv")
-    if inspect.isclass(creator) and any(
-        (c.__module__, c.__qualname__) == hunter for c in creator.__mro__
-    ):
-        # loaded with the entry point; not imported at the top, where hunter_env may be broken
-        return importlib.import_module("hunter_env.arguments").randomization_draw
-    return None
+    return declared if callable(declared) else None
 
 
 def _kwarg_names(creator: Callable) -> frozenset[str] | None:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from multiprocessing.context import BaseContext
 from multiprocessing.process import BaseProcess
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 #: seconds a worker asked to stop after its last call gets before it is killed
 STOP_GRACE_S = 5.0
@@ -312,6 +312,15 @@ class EvalClock:
         )
 
 
+@dataclass(frozen=True)
+class Loss:
+    """How a worker was lost while it ran an item: it ``"died"``, or it ``"hung"`` (no result
+    within the time limit, and was stopped); ``cause`` says how, for the messages."""
+
+    kind: Literal["died", "hung"]
+    cause: str
+
+
 class Batch:
     """The bookkeeping of one map call on a pool: the results in input order, the items waiting
     for a worker (a lost one first), the attempts charged to each item.
@@ -326,7 +335,7 @@ class Batch:
         self.todo = deque(range(size))
         self.left = size
         #: item -> how its workers were lost, one entry per attempt charged
-        self.causes: dict[int, list[str]] = {}
+        self.losses: dict[int, list[Loss]] = {}
         #: workers that died before they were ready, in a row, and how the last one ended
         self.start_deaths, self.start_cause = 0, ""
 
@@ -338,15 +347,16 @@ class Batch:
         self.results[i] = value
         self.left -= 1
 
-    def charge(self, i: int, cause: str) -> int:
+    def charge(self, i: int, loss: Loss) -> int:
         """The worker running item ``i`` is gone: one more attempt; run it again next, or give
         it up after ``max_attempts``. Returns the attempts charged so far."""
-        causes = self.causes.setdefault(i, [])
-        causes.append(cause)
-        if len(causes) < self.max_attempts:
+        losses = self.losses.setdefault(i, [])
+        losses.append(loss)
+        if len(losses) < self.max_attempts:
             self.todo.appendleft(i)
         else:
-            hung = [c.startswith("no result") for c in causes]
+            causes = [x.cause for x in losses]
+            hung = [x.kind == "hung" for x in losses]
             what = "hung" if all(hung) else "died or hung" if any(hung) else "died"
             self.finish(
                 i,
@@ -356,7 +366,7 @@ class Batch:
                     f"running on it ({'; '.join(causes)})",
                 ),
             )
-        return len(causes)
+        return len(losses)
 
     def give_up_waiting(self, reason: str) -> None:
         """Give up every item still waiting for a worker."""

@@ -133,10 +133,8 @@ def replay(
         kwargs["render_mode"] = "human"
     steps = max_episode_steps or scenario.max_episode_steps
     env = make_env(env_cfg["id"], kwargs, steps)
-    frame_every = 0
-    if video is not None:
-        control_dt = float(getattr(env.unwrapped.sim.config, "control_dt", 0.01))
-        frame_every = max(1, round(1.0 / (fps * control_dt)))
+    control_dt = float(env.unwrapped.sim.config.control_dt)  # the recorder's sample period
+    frame_every = 0 if video is None else max(1, round(1.0 / (fps * control_dt)))
     recorder = Recorder(frame_every)
     action = np.array(list(best["action"].values()), dtype=np.float64)
     try:
@@ -165,9 +163,6 @@ def replay(
     if video is not None:
         import imageio.v2 as imageio  # optional, and only for a video
 
-        control_dt = (
-            recorder.trace.time_s[1] - recorder.trace.time_s[0] if len(recorder.trace) > 1 else 0.01
-        )
         imageio.mimwrite(video, recorder.trace.frames, fps=1.0 / (frame_every * control_dt))
         files.append(Path(video))
     return ReplayOutcome(result, recorder.trace, files, stored, scenario)

@@ -23,7 +23,12 @@ from hunter_env.actions import (
     gait_of,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
-from hunter_env.arguments import EnvArguments, PicklesByArguments, render_arguments
+from hunter_env.arguments import (
+    EnvArguments,
+    PicklesByArguments,
+    randomization_draw,
+    render_arguments,
+)
 from hunter_env.control.gait import GaitParams
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams
 from hunter_env.names import (
@@ -227,6 +232,10 @@ class HunterEnv(gym.Env, PicklesByArguments):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
+
+    #: what ``reset(seed=seed)`` draws for the domain randomization, building nothing
+    #: (:func:`hunter_env.arguments.randomization_draw`): a tuner chooses its scenarios by it
+    randomization_draw = staticmethod(randomization_draw)
 
     @classmethod
     def action_contract(cls) -> ActionContract:

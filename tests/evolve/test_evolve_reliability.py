@@ -191,7 +191,7 @@ def test_a_stopped_dask_worker_is_killed_through_its_nanny_and_its_evaluation_ru
                 deadline = time.monotonic() + 20
                 while not stopped and time.monotonic() < deadline:
                     with backend._running_lock:
-                        pids = [entry[2] for entry in backend._running.values()]
+                        pids = [task.pid for task in backend._running.values()]
                     if pids:
                         time.sleep(0.05)
                         os.kill(pids[0], signal.SIGSTOP)
