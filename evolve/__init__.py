@@ -10,8 +10,6 @@ imports no plotting):
   newest checkpoint that loads, temporaries of interrupted writes removed, pickles refused
 - ``checkpoint_format``: the checkpoint file: the GA state as JSON data, version, checksum; the
   strict reader that rebuilds the DEAP individuals
-- ``convert``: ``evolve convert``: an older evolve's pickle checkpoints rewritten as JSON (the only
-  module that unpickles, for a run the user trusts)
 - ``outputs``: the run directory: config.yaml, versions.json, logbook.csv, hall_of_fame.json,
   best.json (and its one reader), run.log; the run directory's lock (one process per run)
 - ``progress``: the one-line progress report of a generation; printing that a closed stdout

@@ -151,10 +151,6 @@ class ProcessBackend(Backend):
             self._pool.fill()
         return self._pool
 
-    def worker_pids(self) -> list[int]:
-        """The pids of the worker processes alive now."""
-        return self._pool.pids() if self._pool is not None else []
-
     def map(
         self,
         fn: Callable[[Any], Any],

@@ -6,8 +6,8 @@ fingerprint and the result-deciding code versions, as data (:mod:`evolve.checkpo
 fields, version, checksum); resume starts at generation NNNN + 1. (DEAP's checkpoint recipe
 stores the generation index before it is run and so runs it twice on resume.) Each file is
 written atomically. Resume takes the newest checkpoint that loads and says which newer ones it
-skipped and why; it refuses the pickles of an older evolve (``gen-NNNN.pkl``), which
-:mod:`evolve.convert` rewrites for a run the user trusts.
+skipped and why; it refuses pickle checkpoints (``gen-NNNN.pkl``), which it never
+loads, and says what to do.
 """
 
 from __future__ import annotations
@@ -75,8 +75,8 @@ def save_checkpoint(
 
 
 def list_checkpoints(run_dir: Path, suffix: str = ".json") -> list[tuple[int, Path]]:
-    """(generation, path) of every checkpoint of a run, oldest first; ``suffix`` ".pkl": the
-    pickle checkpoints of an older evolve."""
+    """(generation, path) of every checkpoint of a run, oldest first; ``suffix`` ".pkl": pickle
+    checkpoints (refused, never loaded)."""
     folder = Path(run_dir) / CHECKPOINT_DIR
     found = []
     for p in folder.iterdir() if folder.is_dir() else ():
@@ -150,12 +150,13 @@ def remove_interrupted_writes(run_dir: Path) -> list[str]:
     ]
 
 
-def pickle_refusal(run_dir: Path) -> str:
+def pickle_refusal(run_dir: Path, newest: Path) -> str:
+    """What to tell a user whose run has pickle checkpoints (what file, why, what to do)."""
     return (
-        f"{run_dir}: its checkpoints are pickles (checkpoints/gen-NNNN.pkl, written by an older "
-        "evolve); loading a pickle runs whatever code it holds, so evolve no longer reads them. "
-        f"If the run is your own or you trust where it came from: `evolve convert {run_dir}` "
-        f"rewrites them as JSON (or `evolve resume --trust-pickle {run_dir}` converts and resumes)"
+        f"{newest}: the run's checkpoints are pickles (checkpoints/gen-NNNN.pkl); loading a "
+        "pickle runs whatever code it holds, so evolve does not read them (its checkpoints are "
+        f"JSON data). Start the run again: `evolve run {run_dir / RUN_CONFIG_FILE} --out "
+        "NEW_DIR` (the same config and seed give the same generations)"
     )
 
 
@@ -184,7 +185,7 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
     payload, path, skipped = _newest_loadable(found)
     pickles = list_checkpoints(run_dir, PICKLE_SUFFIX)
     if pickles and (payload is None or pickles[-1][0] > payload["state"].generation):
-        raise ConfigError([pickle_refusal(run_dir)], "resume")
+        raise ConfigError([pickle_refusal(run_dir, pickles[-1][1])], "resume")
     if not found:
         raise NoCheckpointYet(run_dir, config)
     if payload is None:

@@ -31,7 +31,7 @@ The reader checks the format name, the version, the checksum, the structure (pyd
 strict types: a gene is a number, not a string) and that the state hangs together (a valid random
 state, the hall of fame best first, attribute names that are plain names, never a method or a
 dunder), and rebuilds the DEAP individuals itself (``creator.Gait``); anything else is a
-:class:`FormatError` with the reason. Version 1 was a pickle, read only by :mod:`evolve.convert`.
+:class:`FormatError` with the reason. Version 1 was a pickle format; evolve reads no pickle.
 """
 
 from __future__ import annotations

@@ -3,10 +3,8 @@
     evolve run CONFIG [--workers N] [--seed S] [--out DIR] [--set key.path=value ...]
                       [--backend process|dask] [--scheduler ADDRESS]
     evolve resume RUN_DIR [--workers N] [--backend process|dask] [--scheduler ADDRESS] [--force]
-                          [--trust-pickle]
     evolve replay RUN_DIR|best.json [--course NAME] [--video FILE [--fps N]] [--viewer]
     evolve show RUN_DIR
-    evolve convert RUN_DIR
     evolve evaluate RUN_DIR|best.json [--courses N] [--seed S] [--course C ...] [--json]
     evolve bench [...]
     evolve reproduce [...]
@@ -22,7 +20,6 @@ show in :mod:`evolve.commands`; ``bench``, ``evaluate`` and ``reproduce`` in :mo
 :mod:`evolve.evaluate` and :mod:`evolve.paper.cli` (``add_arguments(parser)``, ``main(args)``),
 imported only when chosen: they import MuJoCo, the controller and the report's plotting, which
 ``evolve show`` does not need.
-``convert``: ``add_arguments`` and ``main`` of :mod:`evolve.convert` (small: imported always).
 """
 
 from __future__ import annotations
@@ -33,7 +30,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from types import ModuleType
 
-from evolve import bundled, commands, convert
+from evolve import bundled, commands
 from evolve.backends import BackendStartError, WorkerCrashError
 from evolve.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
 from evolve.run import RunError
@@ -128,12 +125,6 @@ def _add_resume(sub) -> None:
         action="store_true",
         help="resume even if package versions changed since the checkpoint",
     )
-    p.add_argument(
-        "--trust-pickle",
-        action="store_true",
-        help="first convert the run's pickle checkpoints (an older evolve's) to JSON: loading "
-        "a pickle runs the code it holds, so only for a run you trust (see: evolve convert)",
-    )
     p.set_defaults(handler=commands.resume_command)
 
 
@@ -173,17 +164,6 @@ def _add_show(sub) -> None:
     p.set_defaults(handler=commands.show_command)
 
 
-def _add_convert(sub) -> None:
-    p = sub.add_parser(
-        "convert",
-        help="rewrite a run's pickle checkpoints as JSON (only for a run you trust)",
-        description=convert.__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    convert.add_arguments(p)
-    p.set_defaults(handler=convert.main)
-
-
 def _add_delegated(sub, name: str, chosen: bool) -> None:
     """A subcommand of another module; its arguments are added (and its module imported) only
     when it is the one on the command line."""
@@ -220,7 +200,6 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     _add_resume(sub)
     _add_replay(sub)
     _add_show(sub)
-    _add_convert(sub)
     chosen = _command_in(argv)
     for name in DELEGATED:
         _add_delegated(sub, name, chosen == name)

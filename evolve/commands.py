@@ -18,9 +18,8 @@ import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-from evolve import backends, bundled, convert, run
+from evolve import backends, bundled, run
 from evolve.checkpoint import (
-    PICKLE_SUFFIX,
     GAState,
     NoCheckpointYet,
     list_checkpoints,
@@ -203,9 +202,6 @@ def resume_command(args: argparse.Namespace) -> int:
 
 
 def _resume_locked(args: argparse.Namespace) -> int:
-    if args.trust_pickle and list_checkpoints(args.run_dir, PICKLE_SUFFIX):
-        for line in convert.convert_run(args.run_dir):
-            print(f"convert: {line}", file=sys.stderr)
     runtime = {"workers": args.workers, **_backend_fields(args)}
     try:
         point = prepare_resume(args.run_dir, args.force, **runtime)

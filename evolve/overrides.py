@@ -9,15 +9,6 @@ from evolve.errors import ConfigError, ConfigIssue
 from evolve.yamlio import load_yaml
 
 
-def apply_overrides(raw: Mapping, overrides: Sequence[str], source: str = "--set") -> dict:
-    """``["ga.generations=5", "env.kwargs.friction=0.8"]`` -> a copy of ``raw`` with those set;
-    ConfigError listing every malformed one (:func:`collect_overrides`)."""
-    out, issues = collect_overrides(raw, overrides, source)
-    if issues:
-        raise ConfigError(issues, source)
-    return out
-
-
 def collect_overrides(
     raw: Mapping, overrides: Sequence[str], source: str = "--set"
 ) -> tuple[dict, list[ConfigIssue]]:

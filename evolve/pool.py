@@ -168,9 +168,6 @@ class WorkerPool:
     def busy(self) -> list[Worker]:
         return [w for w in self.workers if w.task is not None]
 
-    def pids(self) -> list[int]:
-        return sorted(w.pid for w in self.workers if w.process.is_alive())
-
     def send(self, worker: Worker, task: Any, fn: Callable, item: Any) -> None:
         """Have an idle, ready worker run ``fn(item)``; ``task`` comes back with its event."""
         worker.task, worker.started, worker.warned = task, time.monotonic(), False

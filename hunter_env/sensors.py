@@ -94,24 +94,6 @@ class HunterSensors:
         """
         return data.cfrc_ext[self.foot_bodies, 3:6]
 
-    def foot_forces_along(self, data: mujoco.MjData, axis: int) -> list[float]:
-        """The four feet's contact force along trunk axis ``axis`` (0 x, 1 y, 2 z) in N, as
-        floats: the world force dotted with that column of the trunk's rotation
-        (:func:`forces_along`)."""
-        out = np.zeros(len(LEGS))
-        forces_along(data.cfrc_ext, self.foot_bodies, data.xmat, self.trunk, axis, out)
-        return out.tolist()
-
-    def foot_forces_body(self, data: mujoco.MjData) -> np.ndarray:
-        """Foot contact forces (4, 3) in the trunk frame (N); column k is
-        :meth:`foot_forces_along` axis k, bit for bit."""
-        return np.array([self.foot_forces_along(data, k) for k in range(3)]).T
-
-    def foot_normal_forces(self, data: mujoco.MjData) -> list[float]:
-        """The four feet's contact force along the trunk z axis (N), as floats: the input of
-        the admittance (the z column of :meth:`foot_forces_body`)."""
-        return self.foot_forces_along(data, 2)
-
     def contact_flags(self, data: mujoco.MjData) -> np.ndarray:
         forces = self.foot_forces_world(data)
         return np.einsum("ij,ij->i", forces, forces) > CONTACT_THRESHOLD_N**2

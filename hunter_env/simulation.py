@@ -179,7 +179,7 @@ class HunterSim:
     @property
     def foot_force_n(self) -> list[float]:
         """The four feet's contact force along the trunk z axis (N) after the last control step,
-        as the controller gets it at the next (:meth:`HunterSensors.foot_normal_forces`)."""
+        as the controller gets it at the next (:func:`~hunter_env.sensors.trunk_readout`)."""
         return self._force.tolist()
 
     def rpy(self) -> tuple[float, float, float]:

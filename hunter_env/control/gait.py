@@ -27,7 +27,7 @@ import numpy as np
 
 from hunter_env import _validate as check
 from hunter_env.control import kernel as kn
-from hunter_env.control.impedance import AdmittanceFilter, VariableImpedance, critical_damping
+from hunter_env.control.impedance import VariableImpedance, critical_damping
 from hunter_env.control.kinematics import LegGeometry
 from hunter_env.control.slope import SlopeRecognizer
 
@@ -215,7 +215,8 @@ class TrotController:
     The step is :func:`hunter_env.control.kernel.control_step`, compiled, on three float arrays:
     the parameters (the fixed ones packed at construction, the gait's by :meth:`set_params`, the
     period's when the control period changes), the state and the report (:attr:`state`). The
-    admittance filters of the four feet are one :class:`AdmittanceFilter` of 8 states: entries
+    admittance filters of the four feet are 8 filter states in the kernel (the
+    :class:`~hunter_env.control.impedance.AdmittanceFilter` recursion, Eq (5)): entries
     0-3 filter the measured foot forces with each leg's K_i, entries 4-7 the expected stance
     loads with the nominal K (their difference is the offset added to the foot target). The
     switches, geometry, variable impedance, recognizer settings and robot mass are fixed at
@@ -245,8 +246,6 @@ class TrotController:
         self.recognizer = replace(
             recognizer or SlopeRecognizer(), state=kn.slope_state(self._state)
         )
-        #: the 8 admittance filters (a view of this controller's state)
-        self.admittance = AdmittanceFilter(8, state=kn.admittance_state(self._state))
         #: the report of the last step
         self.state = ControllerState(self._report)
         kn.pack_fixed(
@@ -266,14 +265,6 @@ class TrotController:
     @property
     def switches(self) -> ControlSwitches:
         return self._switches
-
-    @property
-    def geometry(self) -> LegGeometry:
-        return self._geometry
-
-    @property
-    def variable(self) -> VariableImpedance:
-        return self._variable
 
     @property
     def robot_mass_kg(self) -> float:
@@ -297,11 +288,6 @@ class TrotController:
         return float(self._state[kn.S_TIME])
 
     # -- pieces --------------------------------------------------------------------------------
-    def _target_bend(self, ground_rad: float) -> float:
-        """Signed bend for a ground angle (:func:`hunter_env.control.kernel.target_bend`)."""
-        prm = self._prm
-        return kn.target_bend(ground_rad, prm[kn.P_BENDING], prm[kn.P_TAN_NOMINAL])
-
     def centers(self, p: float) -> tuple[np.ndarray, np.ndarray]:
         """Ellipse centres (x, z) per leg in the body frame for a signed centre movement p."""
         xs, zs, prm = np.zeros(4), np.zeros(4), self._prm

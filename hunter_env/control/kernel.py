@@ -56,11 +56,6 @@ def slope_state(state: np.ndarray) -> np.ndarray:
     return state[S_SLOPE : S_SLOPE + sl.STATE_SIZE]
 
 
-def admittance_state(state: np.ndarray) -> np.ndarray:
-    """The admittance's (2, 8) part of a controller state (a view)."""
-    return state[S_ADMITTANCE : S_ADMITTANCE + 16].reshape(2, 8)
-
-
 def pack_gait(out, params, robot_mass_kg: float) -> None:
     """Write a gait's parameters into ``out`` (a parameter array), and what is derived from them
     (:meth:`TrotController.set_params`)."""

@@ -123,7 +123,8 @@ def reference(spec, genomes) -> list[float]:
 
 def process_worker_pids(backend) -> list[int]:
     """The pids of a ProcessBackend's worker processes alive now."""
-    return backend.worker_pids()
+    pool = backend._pool
+    return sorted(w.pid for w in pool.workers if w.process.is_alive()) if pool is not None else []
 
 
 def run_with_timeout(fn, timeout_s: float):

@@ -1,6 +1,6 @@
 """Checkpoints as data: the JSON format (fields, version, checksum), exact round trips (floats,
 random state, attributes the GA attaches), damaged files skipped on resume, temporary files of
-interrupted writes removed, pickles refused and converted only when trusted, never unpickled by
+interrupted writes removed, pickles refused with what to do, never unpickled by
 show or resume."""
 
 from __future__ import annotations
@@ -298,9 +298,9 @@ def test_temporary_files_of_interrupted_writes_are_removed_on_resume_and_never_r
     assert snapshot(run.resume(point, progress=lambda line: None), False) == snapshot(full, False)
 
 
-# -- pickles: refused, converted when trusted, never unpickled otherwise ---------------------------
+# -- pickles: refused with what to do, never unpickled ---------------------------------------------
 def to_pickles(run_dir: Path) -> None:
-    """The run's checkpoints as the pickle format of an older evolve (format 1)."""
+    """The run's checkpoints as pickles (a format evolve never reads)."""
     for generation, path in list_checkpoints(run_dir):
         payload = load_checkpoint(path)
         old = {k: payload[k] for k in ("fingerprint", "versions", "state")}
@@ -308,39 +308,18 @@ def to_pickles(run_dir: Path) -> None:
         path.unlink()
 
 
-def test_resume_refuses_pickles_and_convert_makes_them_resumable(reference, tmp_path, capsys):
-    full, _ = reference
+def test_resume_refuses_pickles_naming_the_file_why_and_what_to_do(reference, tmp_path, capsys):
     _, run_dir = start(tmp_path, "old", stop_after=2)
     to_pickles(run_dir)
+    newest = checkpoint_path(run_dir, 2, ".pkl")
     with pytest.raises(ConfigError, match="loading a pickle runs whatever code it holds"):
         prepare_resume(run_dir)
     assert cli.main(["resume", str(run_dir)]) == 2
     err = capsys.readouterr().err
-    assert (
-        f"`evolve convert {run_dir}`" in err and f"`evolve resume --trust-pickle {run_dir}`" in err
-    )
-    assert cli.main(["convert", str(run_dir)]) == 0
-    out = capsys.readouterr().out
-    assert "checkpoints/gen-0001.pkl -> gen-0001.json" in out
-    assert f"continue the run with: evolve resume {run_dir}" in out
-    assert [n for n, _ in list_checkpoints(run_dir)] == [1, 2]
-    assert list_checkpoints(run_dir, ".pkl") == []  # converted, checked, removed
-    assert snapshot(resume_quietly(run_dir), False) == snapshot(full, False)
-    assert cli.main(["convert", str(run_dir)]) == 2  # nothing left to convert
-    assert "no pickle checkpoints" in capsys.readouterr().err
-
-
-def test_resume_trust_pickle_converts_and_resumes_identically(reference, tmp_path, capsys):
-    full, _ = reference
-    _, run_dir = start(tmp_path, "old", stop_after=1)
-    to_pickles(run_dir)
-    checkpoint_path(run_dir, 0, ".pkl").write_bytes(b"\x80\x05damaged")  # kept, reported
-    assert cli.main(["resume", str(run_dir), "--trust-pickle"]) == 0
-    err = capsys.readouterr().err
-    assert "convert: checkpoints/gen-0001.pkl -> gen-0001.json" in err
-    assert "convert: checkpoints/gen-0000.pkl: cannot be converted (UnpicklingError" in err
-    final = load_checkpoint(checkpoint_path(run_dir, 4))["state"]
-    assert snapshot(final, False) == snapshot(full, False)
+    assert f"{newest}: the run's checkpoints are pickles" in err  # what file
+    assert "evolve does not read them" in err  # why
+    assert f"`evolve run {run_dir / 'config.yaml'} --out NEW_DIR`" in err  # what to do
+    assert newest.exists() and list_checkpoints(run_dir) == []  # nothing written or removed
 
 
 class Touch:
@@ -368,5 +347,5 @@ def test_no_command_unpickles_a_planted_checkpoint(reference, tmp_path, capsys):
     checkpoint_path(run_dir, 9, ".pkl").write_bytes(bomb)
     assert cli.main(["show", str(run_dir)]) == 0
     assert cli.main(["resume", str(run_dir)]) == 2  # a pickle newer than every JSON: refused
-    assert "its checkpoints are pickles" in capsys.readouterr().err
+    assert "the run's checkpoints are pickles" in capsys.readouterr().err
     assert not marker.exists()

@@ -330,8 +330,7 @@ def test_help_for_each_command():
     expected = {
         (): "continue an interrupted run",
         ("run",): "--set KEY.PATH=VALUE",
-        ("resume",): "--trust-pickle",
-        ("convert",): "Convert only a run you made yourself",
+        ("resume",): "--force",
         ("replay",): "--video FILE",
         ("show",): "run_dir",
     }
@@ -406,8 +405,8 @@ def test_show_replay_and_resume_never_unpickle_a_planted_checkpoint(smoke_run, t
     replayed = run_evolve("replay", run_dir, "--out", tmp_path / "plots")
     assert replayed.returncode == 0, replayed.stderr
     refused = run_evolve("resume", run_dir)
-    assert refused.returncode == 2 and "its checkpoints are pickles" in refused.stderr
-    assert f"evolve convert {run_dir}" in refused.stderr
+    assert refused.returncode == 2 and "the run's checkpoints are pickles" in refused.stderr
+    assert "evolve does not read them" in refused.stderr
     assert not marker.exists()
     (run_dir / "checkpoints" / "gen-0003.pkl").unlink()
     (run_dir / "checkpoints" / "gen-0002.pkl").unlink()

@@ -13,7 +13,7 @@ from evolve_testutil import REPO, fake_config, requires_real_env, run_evolve, wr
 from evolve import cli
 from evolve.config import RunConfig, load_config, validate_config
 from evolve.errors import ConfigError
-from evolve.overrides import apply_overrides
+from evolve.overrides import collect_overrides
 from evolve.yamlio import load_yaml
 
 
@@ -177,6 +177,14 @@ def test_yaml_traps_do_not_reach_the_ga_or_the_env_as_strings(tmp_path):
 def test_duplicate_keys_are_an_error():
     with pytest.raises(ConfigError, match="duplicate key 'seed'"):
         load_yaml("seed: 1\nseed: 2\n", "x.yaml")
+
+
+def apply_overrides(raw, overrides):
+    """``raw`` with the overrides set; ConfigError listing the malformed ones."""
+    out, issues = collect_overrides(raw, overrides)
+    if issues:
+        raise ConfigError(issues, "--set")
+    return out
 
 
 def test_set_overrides_parse_values_as_yaml():

@@ -24,6 +24,7 @@ from evolve_testutil import (
     REPO,
     evolve_command,
     fake_config,
+    process_worker_pids,
     reference,
     requires_real_env,
     run_evolve,
@@ -124,7 +125,7 @@ def test_a_stopped_worker_is_killed_at_the_timeout_and_its_evaluation_run_again(
             batch = run_with_timeout(partial(evaluate_batch, backend, spec, GENOMES), 60)
             elapsed = time.monotonic() - start
             thread.join()
-            assert stopped and stopped[0] not in backend.worker_pids()
+            assert stopped and stopped[0] not in process_worker_pids(backend)
             assert backend.restarts == 1
     finally:
         for pid in stopped:  # in case the backend did not kill it
@@ -162,7 +163,7 @@ def test_an_evaluation_that_always_hangs_is_given_up_after_3_timeouts_the_others
 def test_a_worker_that_dies_while_idle_charges_nothing():
     with ProcessBackend(None, workers=2) as backend:
         assert backend.map(nap, [0.01, 0.01]) == [0.01, 0.01]
-        os.kill(backend.worker_pids()[0], signal.SIGKILL)
+        os.kill(process_worker_pids(backend)[0], signal.SIGKILL)
         time.sleep(0.2)
         out = run_with_timeout(partial(backend.map, nap, [0.05] * 4, on_lost=lost), 30)
         assert out == [0.05] * 4 and backend.restarts == 1

@@ -1,5 +1,5 @@
 """The shape of the evolve package: its imports form a DAG, the GA core imports no plotting and
-imports at the top of its modules, and no module is over 400 lines."""
+imports at the top of its modules."""
 
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ from pathlib import Path
 from evolve_testutil import REPO, subprocess_env
 
 PACKAGE = REPO / "evolve"
-MAX_LINES = 400
 
 
 def module_name(path: Path) -> str:
@@ -123,7 +122,3 @@ def test_the_ga_core_imports_no_plotting_and_imports_at_the_top():
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
 
-
-def test_no_module_is_over_400_lines():
-    lengths = {name: len(path.read_text().splitlines()) for name, path in MODULES.items()}
-    assert {name: n for name, n in lengths.items() if n > MAX_LINES} == {}

@@ -5,6 +5,7 @@ import numpy as np
 
 import hunter_env  # noqa: F401 - registers the ids
 from hunter_env.names import ACTION_HIGH, ACTION_LOW, MEASURED_KEYS, SCORE_KEYS
+from hunter_env.sensors import forces_along
 
 IDS = {"HunterSlope-v0": "slope1", "HunterCourse-v0": "slope2", "HunterFlat-v0": "flat"}
 INFO_KEYS = (
@@ -57,3 +58,18 @@ def random_actions(n, seed):
     space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float64)
     space.seed(seed)
     return [space.sample() for _ in range(n)]
+
+
+def foot_forces_body(sensors, data) -> np.ndarray:
+    """The feet's contact forces (4, 3) in the trunk frame (N): column k is the world force
+    dotted with column k of the trunk's rotation, by the read-out's own compiled
+    :func:`~hunter_env.sensors.forces_along`."""
+    out = np.zeros((3, 4))
+    for axis in range(3):
+        forces_along(data.cfrc_ext, sensors.foot_bodies, data.xmat, sensors.trunk, axis, out[axis])
+    return out.T
+
+
+def foot_normal_forces(sensors, data) -> list[float]:
+    """The four feet's contact force along the trunk z axis (N), as the admittance gets it."""
+    return foot_forces_body(sensors, data)[:, 2].tolist()

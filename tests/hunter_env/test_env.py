@@ -15,7 +15,17 @@ from copy import deepcopy
 import gymnasium as gym
 import numpy as np
 import pytest
-from env_testutil import IDS, INFO_KEYS, bits, foot_friction, make, mj_state, random_actions, run
+from env_testutil import (
+    IDS,
+    INFO_KEYS,
+    bits,
+    foot_forces_body,
+    foot_friction,
+    make,
+    mj_state,
+    random_actions,
+    run,
+)
 from gymnasium.utils.env_checker import check_env
 
 import hunter_env
@@ -172,7 +182,7 @@ def test_observation_space_layout():
     assert set(flags.tolist()) <= {0.0, 1.0}
     np.testing.assert_array_equal(flags, sim.sensors.contact_flags(sim.data))
     np.testing.assert_array_equal(
-        obs[ix["FL_force_z"] : ix["HR_force_z"] + 1], sim.sensors.foot_forces_body(sim.data)[:, 2]
+        obs[ix["FL_force_z"] : ix["HR_force_z"] + 1], foot_forces_body(sim.sensors, sim.data)[:, 2]
     )
     np.testing.assert_array_equal(
         obs[ix["gyro_x"] : ix["gyro_z"] + 1], sim.sensors.angular_velocity(sim.data)

@@ -6,6 +6,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from env_testutil import foot_forces_body
 
 from hunter_env.model import build_model
 from hunter_env.sensors import CONTACT_THRESHOLD_N, HunterSensors, quat_to_rpy
@@ -91,7 +92,7 @@ def test_standing_feet_carry_the_weight_symmetrically():
     # the COM lies midway between the hips (model card): fore and hind loads within 2 %
     assert f[0, 2] == pytest.approx(f[2, 2], rel=0.02)
     # a level trunk: body-frame forces equal the world ones; rotation keeps the magnitude
-    body = np.array(sensors.foot_forces_body(data))
+    body = foot_forces_body(sensors, data)
     np.testing.assert_allclose(body, f, atol=1e-2)
     np.testing.assert_allclose(np.linalg.norm(body, axis=1), np.linalg.norm(f, axis=1), rtol=1e-12)
     assert np.all(sensors.contact_flags(data))
@@ -109,7 +110,7 @@ def test_body_frame_forces_and_contact_flags_on_a_tilted_trunk():
     # from a trunk pitched 0.3 rad nose-up
     rot = rotation(axis_quat([0, 1, 0], -0.3))
     data.xmat[sensors.trunk] = rot.reshape(9)
-    body = np.array(sensors.foot_forces_body(data))
+    body = foot_forces_body(sensors, data)
     np.testing.assert_allclose(body, world @ rot, atol=1e-12)
     # seen from a nose-up trunk the ground's upward push leans forward: (F sin, 0, F cos)
     np.testing.assert_allclose(body[:, 0], math.sin(0.3) * world[:, 2], rtol=0.01)

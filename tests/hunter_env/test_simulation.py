@@ -6,6 +6,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from env_testutil import foot_normal_forces
 
 from hunter_env.model import DEFAULT_TIMESTEP, build_model
 from hunter_env.sensors import HunterSensors
@@ -214,5 +215,5 @@ def test_the_controller_gets_the_sims_one_force_read_out():
         sim.control_step()
         # the very values, bit for bit: the step used the sim's one read-out
         assert sim.controller.state.foot_force_n == before
-    assert sim.foot_force_n == sim.sensors.foot_normal_forces(sim.data)
+    assert sim.foot_force_n == foot_normal_forces(sim.sensors, sim.data)
     assert sum(sim.foot_force_n) > 100.0  # the feet carry the robot
