@@ -1,2 +1,2 @@
-"""The bundled run configs (YAML files), installed as the data package ``evolve.configs``:
-see evolve/bundled.py."""
+"""The bundled run configs (YAML files), installed as the data package
+``evolve.config.files``: see evolve/config/bundled.py."""

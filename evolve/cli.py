@@ -9,17 +9,17 @@
     evolve bench [...]
     evolve reproduce [...]
 
-CONFIG is a YAML file or the name of a bundled config (:mod:`evolve.bundled`). Exit codes: 0
+CONFIG is a YAML file or the name of a bundled config (:mod:`evolve.config.bundled`). Exit codes: 0
 success; 2 bad input (config, arguments, run directory, a Dask scheduler that cannot be reached,
 a path that cannot be created or written: "cannot create/write PATH: reason"); 1 an unexpected
 error; 130 interrupted (Ctrl-C or SIGTERM; the run can be resumed).
 
 Every subcommand is registered here: its name, help and arguments, and the handler
 ``fn(args) -> int`` that runs it (raising ``ConfigError`` for bad input): run, resume, replay and
-show in :mod:`evolve.commands`; ``bench``, ``evaluate`` and ``reproduce`` in :mod:`evolve.bench`,
-:mod:`evolve.evaluate` and :mod:`evolve.paper.cli` (``add_arguments(parser)``, ``main(args)``),
-imported only when chosen: they import MuJoCo, the controller and the report's plotting, which
-``evolve show`` does not need.
+show in :mod:`evolve.commands.runs`; ``bench``, ``evaluate`` and ``reproduce`` in
+:mod:`evolve.commands.bench`, :mod:`evolve.commands.evaluate` and :mod:`evolve.paper.cli`
+(``add_arguments(parser)``, ``main(args)``), imported only when chosen: they import MuJoCo, the
+controller and the report's plotting, which ``evolve show`` does not need.
 """
 
 from __future__ import annotations
@@ -30,22 +30,25 @@ import traceback
 from collections.abc import Callable, Sequence
 from types import ModuleType
 
-from evolve import bundled, commands
-from evolve.backends import BackendStartError, WorkerCrashError
-from evolve.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
-from evolve.run import RunError
-from evolve.validation import Int, argument_type
+from evolve.commands import runs
+from evolve.config import bundled
+from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
+from evolve.config.validation import Int, argument_type
+from evolve.evaluation.backends import BackendStartError, WorkerCrashError
+from evolve.ga.run import RunError
 
 
 # -- bench and reproduce: implemented elsewhere, imported when chosen ----------------------------
 def _bench_module() -> ModuleType:
-    from evolve import bench  # at dispatch: it imports MuJoCo
+    from evolve.commands import bench  # at dispatch: it imports MuJoCo
 
     return bench
 
 
 def _evaluate_module() -> ModuleType:
-    from evolve import evaluate  # at dispatch: it imports the controller (numba) and plotting
+    from evolve.commands import (
+        evaluate,  # at dispatch: it imports the controller (numba) and plotting
+    )
 
     return evaluate
 
@@ -107,7 +110,7 @@ def _add_run(sub) -> None:
         "--set env.kwargs.friction=0.8 (repeatable; values are YAML)",
     )
     _add_backend_arguments(p)
-    p.set_defaults(handler=commands.run_command)
+    p.set_defaults(handler=runs.run_command)
 
 
 def _add_resume(sub) -> None:
@@ -125,7 +128,7 @@ def _add_resume(sub) -> None:
         action="store_true",
         help="resume even if package versions changed since the checkpoint",
     )
-    p.set_defaults(handler=commands.resume_command)
+    p.set_defaults(handler=runs.resume_command)
 
 
 def _add_replay(sub) -> None:
@@ -151,7 +154,7 @@ def _add_replay(sub) -> None:
         help="episode length in env steps (default: the run's)",
     )
     p.add_argument("--out", help="directory for the plots (default: next to best.json)")
-    p.set_defaults(handler=commands.replay_command)
+    p.set_defaults(handler=runs.replay_command)
 
 
 def _add_show(sub) -> None:
@@ -161,7 +164,7 @@ def _add_show(sub) -> None:
         description="Per-generation table and the best genes of a run.",
     )
     p.add_argument("run_dir", help="the run directory")
-    p.set_defaults(handler=commands.show_command)
+    p.set_defaults(handler=runs.show_command)
 
 
 def _add_delegated(sub, name: str, chosen: bool) -> None:
@@ -227,7 +230,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if exc.filename is None:  # not about a file: unexpected
             return _unexpected(exc)
         # a path that cannot be created or written (under a regular file, read-only, disk full)
-        print(f"evolve: {commands.cannot_write(exc)}", file=sys.stderr)
+        print(f"evolve: {runs.cannot_write(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except Exception as exc:  # noqa: BLE001 - the last line of defence: say what, exit 1
         return _unexpected(exc)

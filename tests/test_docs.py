@@ -123,12 +123,22 @@ def test_deviations_table_lives_only_in_the_model_card():
     assert not copies, f"a copy of the deviations table in {copies}: link the model card instead"
 
 
-@pytest.mark.parametrize("package", ["evolve", "evolve/paper"])
+PACKAGES = sorted(
+    p.parent.relative_to(ROOT).as_posix() for p in (ROOT / "evolve").rglob("__init__.py")
+)
+
+
+@pytest.mark.parametrize("package", PACKAGES)
 def test_module_map_lists_every_module(package):
-    """The package docstring's module map names each module of the package (``name`` or
-    :mod:`~evolve.paper.name`), so a new module cannot go unmapped."""
+    """Each package docstring's map names each of its modules (``name`` or
+    :mod:`~evolve.paper.name`) and subpackages (``name/``), so none can go unmapped."""
     doc = importlib.import_module(package.replace("/", ".")).__doc__ or ""
     modules = sorted(p.stem for p in (ROOT / package).glob("*.py") if p.stem != "__init__")
     missing = [m for m in modules if f"``{m}``" not in doc and f".{m}`" not in doc]
-    assert len(modules) >= 10
+    missing += [
+        f"{p.parent.name}/"
+        for p in (ROOT / package).glob("*/__init__.py")
+        if f"{p.parent.name}/" not in doc
+    ]
+    assert modules or package == "evolve"
     assert not missing, f"{package}/__init__.py's module map does not name {missing}"

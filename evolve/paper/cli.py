@@ -26,7 +26,7 @@ import argparse
 import time
 from pathlib import Path
 
-from evolve.errors import ConfigError
+from evolve.config.errors import ConfigError
 from evolve.paper.jobs import Settings
 from evolve.paper.reproduce import reproduce, reproduce_weights
 from evolve.paper.weights import describe

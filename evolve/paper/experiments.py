@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from evolve.commands.plots import plot_angles, plot_xy
 from evolve.paper.facts import SLOPE_RAD, TABLE2_PAPER, TABLE2_TIMES, describe_course
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
-from evolve.plots import plot_angles, plot_xy
 from hunter_env.control.gait import GaitParams
 from hunter_env.control.kinematics import LegGeometry
 from hunter_env.model import DEFAULT_TIMESTEP

@@ -16,11 +16,11 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from evolve.evaluate import DEFAULT_COURSES, evaluate_gaits, read_best
-from evolve.outputs import BEST_FILE
+from evolve.commands.evaluate import DEFAULT_COURSES, evaluate_gaits, read_best
+from evolve.commands.plots import plot_evaluate
+from evolve.ga.outputs import BEST_FILE
 from evolve.paper.jobs import Settings
 from evolve.paper.report import Report, md_table
-from evolve.plots import plot_evaluate
 
 #: held-out variants per course: the full report, and the quick one
 EPISODES, QUICK_EPISODES = 50, 2

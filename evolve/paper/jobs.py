@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from evolve.backends import Backend, make_backend
+from evolve.evaluation.backends import Backend, make_backend
 from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.model import ContactParams
 from hunter_env.names import LEGS, MEASURED_KEYS, SCORE_KEYS
@@ -169,8 +169,8 @@ def simulate(job: Job) -> dict[str, Any]:
 
 class JobRunner:
     """Runs lists of jobs, in order, on one set of worker processes (a context manager): the
-    shared ``"process"`` backend of :mod:`evolve.backends` with ``workers`` workers, or this
-    process for one worker."""
+    shared ``"process"`` backend of :mod:`evolve.evaluation.backends` with ``workers`` workers, or
+    this process for one worker."""
 
     def __init__(self, workers: int) -> None:
         self.workers = workers

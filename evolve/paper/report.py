@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from evolve.tables import format_table
+from evolve.commands.tables import format_table
 
 
 def md_table(header: Sequence[Any], rows: Sequence[Sequence[Any]]) -> str:

@@ -18,7 +18,7 @@ from evolve.paper.jobs import NOISE_RAD, JobRunner, Settings
 from evolve.paper.report import Report
 from evolve.paper.searches import QUICK_GA, exp_impedance, exp_yaw, ga_run
 from evolve.paper.weights import exp_weights
-from evolve.provenance import versions
+from evolve.records.provenance import versions
 
 #: the robust search of a quick report: the quick GA on 2 scenarios
 QUICK_ROBUST_GA = (*QUICK_GA, "evaluation.scenarios=2")

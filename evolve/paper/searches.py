@@ -10,10 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from evolve.bundled import directory as configs_directory
-from evolve.config import load_config
-from evolve.errors import ConfigError
-from evolve.outputs import BEST_FILE, FITNESS_FIGURE, LOGBOOK_FILE, read_best
+from evolve.commands.plots import plot_angles, plot_fitness, plot_xy
+from evolve.commands.summary import read_logbook
+from evolve.config.bundled import directory as configs_directory
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config
+from evolve.ga.outputs import BEST_FILE, FITNESS_FIGURE, LOGBOOK_FILE, read_best
+from evolve.ga.run import start
 from evolve.paper.facts import (
     K_SWEEP_N_PER_M,
     K_SWEEP_STEP_N_PER_M,
@@ -23,9 +26,6 @@ from evolve.paper.facts import (
 )
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
-from evolve.plots import plot_angles, plot_fitness, plot_xy
-from evolve.run import start
-from evolve.summary import read_logbook
 
 #: the GA of a quick report: 2 generations of 4
 QUICK_GA = ("ga.generations=2", "ga.population=4", "ga.hall_of_fame=2")

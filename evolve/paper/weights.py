@@ -24,11 +24,11 @@ from typing import Any
 
 import numpy as np
 
-from evolve.atomicio import jsonable
+from evolve.commands.plots import plot_weight_study
 from evolve.paper import weights_grid as wg
 from evolve.paper import weights_sweep as ws
 from evolve.paper.report import Report, md_table
-from evolve.plots import plot_weight_study
+from evolve.records.atomicio import jsonable
 from hunter_env.score import ScoreParams
 
 GRID_FILE, FIGURE_FILE = "weights_grid.csv", "weights.png"

@@ -6,10 +6,10 @@ from a seeded stream (Table I's four trajectory genes within configs/yaw.yaml's 
 of them M and K too, within configs/impedance.yaml's, for the rest yaw.yaml's fixed M and K).
 Each trots the same randomized slope1 courses: configs/yaw.yaml's env with ``evolve
 evaluate``'s default randomization, reset seeds from the stream "weights/<j>" of
-:data:`STUDY_SEED` (tuning-range seeds, never held-out ones: evolve/scenarios.py), through
-evolve's own episode function (:func:`evolve.fitness.evaluate_action`) on the process backend.
-Every episode is a row of :data:`EPISODES_FILE`: its genome, how it ended, what it measured and
-the env's own Eq (4) terms (floats written as repr: they read back bit for bit).
+:data:`STUDY_SEED` (tuning-range seeds, never held-out ones: evolve/evaluation/scenarios.py),
+through evolve's own episode function (:func:`evolve.evaluation.fitness.evaluate_action`) on the
+process backend. Every episode is a row of :data:`EPISODES_FILE`: its genome, how it ended, what it
+measured and the env's own Eq (4) terms (floats written as repr: they read back bit for bit).
 """
 
 from __future__ import annotations
@@ -24,21 +24,21 @@ from typing import Any
 
 import numpy as np
 
-from evolve import fitness
-from evolve.backends import make_backend
-from evolve.bundled import directory as configs_directory
-from evolve.config import load_config
-from evolve.errors import ConfigError
-from evolve.evaluate import HeldOutSpec
-from evolve.genome import derive_seed
-from evolve.paper import weights_grid as wg
-from evolve.scenarios import (
+from evolve.commands.evaluate import HeldOutSpec
+from evolve.config.bundled import directory as configs_directory
+from evolve.config.errors import ConfigError
+from evolve.config.genome import derive_seed
+from evolve.config.load import load_config
+from evolve.evaluation import fitness
+from evolve.evaluation.backends import make_backend
+from evolve.evaluation.scenarios import (
     DEFAULT_HELD_OUT_RANDOMIZE,
     HELD_OUT_SEEDS,
     Scenario,
     make_scenarios,
     outcome,
 )
+from evolve.paper import weights_grid as wg
 from hunter_env.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES, FITNESS_KEYS, MEASURED_KEYS
 from hunter_env.score import Measured
@@ -107,7 +107,8 @@ def genomes(free_mk: int, fixed_mk: int, seed: int = STUDY_SEED) -> list[Genome]
 
 
 def course_seeds(n: int = COURSES, seed: int = STUDY_SEED) -> list[int]:
-    """The courses' reset seeds: tuning-range seeds (evolve/scenarios.py), never held out."""
+    """The courses' reset seeds: tuning-range seeds (evolve/evaluation/scenarios.py), never held
+    out."""
     seeds = [derive_seed(seed, f"weights/{j}") for j in range(n)]
     assert not any(HELD_OUT_SEEDS[0] <= s < HELD_OUT_SEEDS[1] for s in seeds)
     return seeds

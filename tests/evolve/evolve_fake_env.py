@@ -2,7 +2,7 @@
 ``"evolve_fake_env:FakeHunter-v0"`` from any process with this folder on the path).
 
 Same action layout as hunter_env's (names, bounds), declared the way evolve reads it (the
-classmethod ``action_contract()``, evolve/envs.py), the same info keys, an analytic score
+classmethod ``action_contract()``, evolve/config/envs.py), the same info keys, an analytic score
 with a known optimum, and fault injection: ``unstable_above`` / ``raise_above`` /
 ``crash_above`` map an action component to a threshold above which a step reports
 ``sim_unstable``, raises, or kills its process; ``crash_on_init`` kills the process that builds

@@ -23,8 +23,8 @@ if str(HERE) not in sys.path:
 
 import evolve_fake_env  # noqa: E402  (registers FakeHunter-v0)
 
-from evolve.config import validate_config  # noqa: E402
-from evolve.fitness import EvalSpec, evaluate  # noqa: E402
+from evolve.config.load import validate_config  # noqa: E402
+from evolve.evaluation.fitness import EvalSpec, evaluate  # noqa: E402
 
 #: a small valid config on the fake env
 FAKE_CONFIG = {

@@ -12,8 +12,14 @@ from functools import partial
 import pytest
 from evolve_testutil import process_worker_pids, reference, run_with_timeout, spec_for
 
-from evolve import backends, fitness
-from evolve.backends import ProcessBackend, WorkerCrashError, evaluate_batch, evaluate_genes
+from evolve.config.engines import ENGINES
+from evolve.evaluation import backends, fitness
+from evolve.evaluation.backends import (
+    ProcessBackend,
+    WorkerCrashError,
+    evaluate_batch,
+    evaluate_genes,
+)
 
 GENOMES = [
     [0.065 + 0.0015 * i, 0.03 + 0.002 * i, 0.44 + 0.0007 * i, 0.11 + 0.002 * i] for i in range(12)
@@ -191,3 +197,7 @@ def test_an_evaluation_that_survives_two_deaths_keeps_its_result():
         assert backend.restarts == 2
     assert [r.status for r in batch.results] == ["ok", "ok"]
     assert batch.fitnesses == reference(spec, genomes)
+
+
+def test_the_engines_a_config_may_name_are_the_backends_there_are():
+    assert tuple(backends.BACKENDS) == ENGINES

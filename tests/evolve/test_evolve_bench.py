@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from evolve.bench import KEYS
+from evolve.commands.bench import KEYS
 
 
 @pytest.mark.slow

@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 from evolve_testutil import REPO, requires_real_env, run_evolve
 
-from evolve import bundled, cli
-from evolve.errors import ConfigError
+from evolve import cli
+from evolve.config import bundled
+from evolve.config.errors import ConfigError
 
 SHIPPED = sorted(p.stem for p in (REPO / "configs").glob("*.yaml"))
 
@@ -48,7 +49,7 @@ def test_an_unknown_name_lists_the_bundled_ones(capsys):
 
 
 def test_pyproject_lists_every_package():
-    """The package list is explicit (so that configs/ can ship as evolve.configs): a package
+    """The package list is explicit (so that configs/ can ship as evolve.config.files): a package
     directory missing from it would be left out of a wheel."""
     tomllib = pytest.importorskip("tomllib")
     setuptools = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
@@ -57,9 +58,9 @@ def test_pyproject_lists_every_package():
         for root in ("hunter_env", "evolve")
         for p in (REPO / root).rglob("__init__.py")
     }
-    assert set(setuptools["packages"]) == found | {"evolve.configs"}
-    assert setuptools["package-dir"] == {"evolve.configs": "configs"}
-    assert setuptools["package-data"]["evolve.configs"] == ["*.yaml"]
+    assert set(setuptools["packages"]) == found | {"evolve.config.files"}
+    assert setuptools["package-dir"] == {"evolve.config.files": "configs"}
+    assert setuptools["package-data"]["evolve.config.files"] == ["*.yaml"]
 
 
 @requires_real_env

@@ -18,8 +18,12 @@ import numpy as np
 import pytest
 from evolve_testutil import fake_config
 
-from evolve import cli, run
-from evolve.checkpoint import (
+from evolve import cli
+from evolve.config.errors import ConfigError
+from evolve.config.load import validate_config
+from evolve.evaluation.fitness import EvalResult
+from evolve.ga import run
+from evolve.ga.checkpoint import (
     CheckpointError,
     checkpoint_path,
     list_checkpoints,
@@ -27,11 +31,8 @@ from evolve.checkpoint import (
     prepare_resume,
     save_checkpoint,
 )
-from evolve.checkpoint_format import encode
-from evolve.config import validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import EvalResult
-from evolve.outputs import TIMING_COLUMNS
+from evolve.ga.checkpoint_format import encode
+from evolve.ga.outputs import TIMING_COLUMNS
 
 CHANGES = {"env": {"kwargs": {"noise": 0.5}}}
 

@@ -29,8 +29,8 @@ from evolve_testutil import (
     write_config,
 )
 
-from evolve.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint
-from evolve.outputs import TIMING_COLUMNS
+from evolve.ga.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint
+from evolve.ga.outputs import TIMING_COLUMNS
 
 pytestmark = requires_real_env
 

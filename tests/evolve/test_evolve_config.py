@@ -11,10 +11,11 @@ from evolve_fake_env import GAIT_QUALIFIED_ID, QUALIFIED_ID
 from evolve_testutil import REPO, fake_config, requires_real_env, run_evolve, write_config
 
 from evolve import cli
-from evolve.config import RunConfig, load_config, validate_config
-from evolve.errors import ConfigError
-from evolve.overrides import collect_overrides
-from evolve.yamlio import load_yaml
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config, validate_config
+from evolve.config.overrides import collect_overrides
+from evolve.config.schema import RunConfig
+from evolve.config.yamlio import load_yaml
 
 
 def issues_of(raw: dict, probe: bool = False) -> dict[str, str]:

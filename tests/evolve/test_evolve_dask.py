@@ -33,13 +33,16 @@ from evolve_testutil import (
     write_config,
 )
 
-from evolve import backends, cli, fitness, run, workers
-from evolve.backends import BackendStartError, ProcessBackend, evaluate_batch
-from evolve.checkpoint import list_checkpoints, load_checkpoint
-from evolve.config import load_config, validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import EvalSpec
-from evolve.outputs import TIMING_COLUMNS
+from evolve import cli
+from evolve.config.engines import missing_requirement
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config, validate_config
+from evolve.evaluation import backends, fitness, workers
+from evolve.evaluation.backends import BackendStartError, ProcessBackend, evaluate_batch
+from evolve.evaluation.fitness import EvalSpec
+from evolve.ga import run
+from evolve.ga.checkpoint import list_checkpoints, load_checkpoint
+from evolve.ga.outputs import TIMING_COLUMNS
 
 HAVE_DASK = importlib.util.find_spec("distributed") is not None
 requires_dask = pytest.mark.skipif(
@@ -83,8 +86,8 @@ def quiet(_line: str) -> None:
 # -- without dask ---------------------------------------------------------------------------------
 def test_importing_evolve_does_not_import_dask():
     code = (
-        "import sys, evolve.cli, evolve.run, evolve.backends, evolve.config; "
-        "evolve.cli.build_parser(); evolve.backends.missing_requirement('dask'); "
+        "import sys, evolve.cli, evolve.ga.run, evolve.evaluation.backends, evolve.config.load; "
+        "evolve.cli.build_parser(); evolve.config.engines.missing_requirement('dask'); "
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))"
     )
     out = subprocess.run(
@@ -103,7 +106,7 @@ def test_without_dask_choosing_it_fails_at_validation_with_the_install_command(
 ):
     for name in ("dask", "distributed"):  # what an environment without the extra looks like
         monkeypatch.setitem(sys.modules, name, None)
-    assert backends.missing_requirement("process") is None
+    assert missing_requirement("process") is None
     with pytest.raises(ConfigError) as info:
         validate_config(fake_config(backend="dask"))
     (issue,) = [i for i in info.value.issues if i.path == "backend"]
@@ -206,7 +209,7 @@ def test_an_unreachable_scheduler_fails_within_seconds_with_exit_2(tmp_path):
 def cluster():
     if not HAVE_DASK:
         pytest.skip('dask.distributed is not installed (pip install -e ".[cluster]")')
-    from evolve.dask_backend import DaskBackend
+    from evolve.evaluation.dask_backend import DaskBackend
 
     with DaskBackend(spec_for(noise=0.3), workers=2) as backend:
         yield backend

@@ -11,9 +11,9 @@ import gymnasium as gym
 import pytest
 from evolve_testutil import fake_config, requires_real_env
 
-from evolve.config import validate_config
-from evolve.envs import EnvLookupError, env_info
-from evolve.errors import ConfigError
+from evolve.config.envs import EnvLookupError, env_info
+from evolve.config.errors import ConfigError
+from evolve.config.load import validate_config
 
 
 class _Contract(NamedTuple):

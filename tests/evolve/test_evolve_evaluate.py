@@ -14,9 +14,11 @@ import pytest
 from evolve_fake_env import GAIT_QUALIFIED_ID
 from evolve_testutil import fake_config, requires_real_env
 
-from evolve import cli, run, scenarios
-from evolve.config import validate_config
-from evolve.evaluate import COLUMNS
+from evolve import cli
+from evolve.commands.evaluate import COLUMNS
+from evolve.config.load import validate_config
+from evolve.evaluation import scenarios
+from evolve.ga import run
 
 FAKE = {"noise": 20.0, "goal_steps": 2, "fall_below": 40.0}
 RANDOMIZE = {"friction_range": [0.5, 0.9], "reset_noise_scale": 0.01}

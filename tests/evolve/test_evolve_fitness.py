@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from evolve_testutil import fake_config, requires_real_env
 
-from evolve import fitness, workers
-from evolve.config import validate_config
-from evolve.fitness import EvalSpec, evaluate
+from evolve.config.load import validate_config
+from evolve.evaluation import fitness, workers
+from evolve.evaluation.fitness import EvalSpec, evaluate
 
 GENES = [0.075, 0.045, 0.445, 0.125]
 

@@ -11,9 +11,10 @@ from deap import algorithms
 from evolve_fake_env import GAIT_QUALIFIED_ID
 from evolve_testutil import fake_config
 
-from evolve import fitness, toolbox
-from evolve.config import validate_config
-from evolve.genome import GeneSpace, derive_seed, random_genes
+from evolve.config.genome import GeneSpace, derive_seed, random_genes
+from evolve.config.load import validate_config
+from evolve.evaluation import fitness
+from evolve.ga import toolbox
 
 NAMES = (
     "stride_m",

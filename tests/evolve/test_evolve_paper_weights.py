@@ -15,11 +15,12 @@ from dataclasses import replace
 import pytest
 from evolve_testutil import numbers
 
-from evolve import cli, fitness
-from evolve.evaluate import HeldOutSpec
+from evolve import cli
+from evolve.commands.evaluate import HeldOutSpec
+from evolve.evaluation import fitness
+from evolve.evaluation.scenarios import HELD_OUT_SEEDS, TUNING_SEEDS
 from evolve.paper import weights_grid as wg
 from evolve.paper import weights_sweep as ws
-from evolve.scenarios import HELD_OUT_SEEDS, TUNING_SEEDS
 from hunter_env.names import ACTION_NAMES
 from hunter_env.score import Measured, ScoreParams, fall_score
 from hunter_env.task import FALL_ANGLE_DEG

@@ -1,7 +1,7 @@
 """evolve's figures are written as PNG files, also from empty data."""
 
-from evolve.plots import plot_angles, plot_body_angles, plot_fitness, plot_xy
-from evolve.replay import EpisodeTrace
+from evolve.commands.plots import plot_angles, plot_body_angles, plot_fitness, plot_xy
+from evolve.commands.replay import EpisodeTrace
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -34,16 +34,18 @@ from evolve_testutil import (
     write_config,
 )
 
-from evolve import backends, checkpoint, cli, pool
-from evolve.atomicio import atomic_write, new_file_mode, write_json
-from evolve.backends import ProcessBackend, evaluate_batch
-from evolve.checkpoint import list_checkpoints
-from evolve.config import load_config, validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import run_episode
-from evolve.outputs import TIMING_COLUMNS, run_lock, write_run_files
-from evolve.pool import EvalClock
-from evolve.summary import summary
+from evolve import cli
+from evolve.commands.summary import summary
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config, validate_config
+from evolve.evaluation import backends, pool
+from evolve.evaluation.backends import ProcessBackend, evaluate_batch
+from evolve.evaluation.fitness import run_episode
+from evolve.evaluation.pool import EvalClock
+from evolve.ga import checkpoint
+from evolve.ga.checkpoint import list_checkpoints
+from evolve.ga.outputs import TIMING_COLUMNS, run_lock, write_run_files
+from evolve.records.atomicio import atomic_write, new_file_mode, write_json
 from hunter_env.actions import default_action
 from hunter_env.names import ACTION_HIGH, ACTION_LOW
 

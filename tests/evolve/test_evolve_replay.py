@@ -4,12 +4,12 @@ plain episode's, bit for bit), one sample per control step, the plots written.""
 import pytest
 from evolve_testutil import fake_config
 
-from evolve import run
-from evolve.config import validate_config
-from evolve.envs import make_env
-from evolve.errors import ConfigError
-from evolve.fitness import run_episode
-from evolve.replay import fitness_matches, load_best, replay
+from evolve.commands.replay import fitness_matches, load_best, replay
+from evolve.config.envs import make_env
+from evolve.config.errors import ConfigError
+from evolve.config.load import validate_config
+from evolve.evaluation.fitness import run_episode
+from evolve.ga import run
 from hunter_env.env import default_action
 from hunter_env.names import ACTION_NAMES
 

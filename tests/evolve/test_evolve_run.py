@@ -9,13 +9,15 @@ import json
 import pytest
 from evolve_testutil import fake_config, write_config
 
-from evolve import cli, provenance, run
-from evolve.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint, prepare_resume
-from evolve.config import validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import EvalSpec
-from evolve.outputs import TIMING_COLUMNS
-from evolve.run import RunError
+from evolve import cli
+from evolve.config.errors import ConfigError
+from evolve.config.load import validate_config
+from evolve.evaluation.fitness import EvalSpec
+from evolve.ga import run
+from evolve.ga.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint, prepare_resume
+from evolve.ga.outputs import TIMING_COLUMNS
+from evolve.ga.run import RunError
+from evolve.records import provenance
 
 
 def snapshot(state) -> dict:

@@ -16,14 +16,18 @@ import pytest
 from evolve_fake_env import GAIT_QUALIFIED_ID
 from evolve_testutil import fake_config, requires_real_env, write_config
 
-from evolve import cli, run, scenarios, strata, workers
-from evolve.checkpoint import prepare_resume
-from evolve.config import validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import EvalSpec, evaluate
-from evolve.genome import derive_seed
-from evolve.outputs import TIMING_COLUMNS
-from evolve.summary import summary
+from evolve import cli
+from evolve.commands.summary import summary
+from evolve.config.envs import episode_limit, own_course
+from evolve.config.errors import ConfigError
+from evolve.config.evaluation import AGGREGATES
+from evolve.config.genome import derive_seed
+from evolve.config.load import validate_config
+from evolve.evaluation import scenarios, strata, workers
+from evolve.evaluation.fitness import EvalSpec, evaluate
+from evolve.ga import run
+from evolve.ga.checkpoint import prepare_resume
+from evolve.ga.outputs import TIMING_COLUMNS
 
 GENES = [0.075, 0.045, 0.445, 0.125]
 RANDOMIZE = {
@@ -92,11 +96,11 @@ def test_scenarios_cycle_the_courses_and_carry_the_randomization():
 
 
 def test_a_course_gets_the_time_limit_of_its_registered_id():
-    assert scenarios.episode_limit("HunterSlope-v0", "slope2", None) == 70
-    assert scenarios.episode_limit("HunterSlope-v0", "slope1", None) == 50
-    assert scenarios.episode_limit("HunterSlope-v0", "slope2", 7) == 7
-    assert scenarios.episode_limit("HunterSlope-v0", None, None) is None
-    assert scenarios.own_course("HunterCourse-v0", {}) == "slope2"
+    assert episode_limit("HunterSlope-v0", "slope2", None) == 70
+    assert episode_limit("HunterSlope-v0", "slope1", None) == 50
+    assert episode_limit("HunterSlope-v0", "slope2", 7) == 7
+    assert episode_limit("HunterSlope-v0", None, None) is None
+    assert own_course("HunterCourse-v0", {}) == "slope2"
 
 
 # -- aggregation, outcomes -------------------------------------------------------------------------
@@ -108,7 +112,7 @@ def test_aggregates_of_hand_made_values():
     assert scenarios.aggregate(values, "quantile", 0.25) == pytest.approx(1.75, abs=1e-15)
     assert scenarios.aggregate(values, "quantile", 1.0) == 10.0
     x = 0.1 + 0.2
-    assert all(scenarios.aggregate([x], how) == x for how in scenarios.AGGREGATES)
+    assert all(scenarios.aggregate([x], how) == x for how in AGGREGATES)
     with pytest.raises(ValueError, match="no values"):
         scenarios.aggregate([])
 
@@ -319,7 +323,7 @@ def test_a_k_3_run_reports_each_scenario(k3_run):
     importlib.util.find_spec("distributed") is None, reason="dask.distributed is not installed"
 )
 def test_a_k_3_run_on_dask_is_the_same(tmp_path, k3_run):
-    from evolve.dask_backend import DaskBackend
+    from evolve.evaluation.dask_backend import DaskBackend
 
     state, _ = k3_run
     config = validate_config(fake_config(**K3))
@@ -470,7 +474,7 @@ def test_stratify_errors_name_the_key():
         )
     assert [str(i) for i in info.value.issues] == [
         "evaluation.stratify: evolve_fake_env:FakeHunter-v0 gives no randomization draw for a "
-        "seed (evolve/envs.py)"
+        "seed (evolve/config/envs.py)"
     ]
     gait_env = {"id": GAIT_QUALIFIED_ID, "kwargs": {}}
     with pytest.raises(ConfigError, match="set evaluation.randomize.slope_jitter_deg > 0 or"):

@@ -1,5 +1,5 @@
-"""The shape of the evolve package: its imports form a DAG, the GA core imports no plotting and
-imports at the top of its modules."""
+"""The shape of the evolve package: its imports form a DAG, no module imports from a higher tier
+(evolve/__init__.py), the GA core imports no plotting and imports at the top of its modules."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def imported(name: str, node: ast.Import | ast.ImportFrom) -> set[str]:
                 name.split(".") if MODULES[name].name == "__init__.py" else name.split(".")[:-1]
             )
             base = ".".join(package[: len(package) - node.level + 1] + ([base] if base else []))
-        # "from evolve import fitness" loads the module evolve.fitness
+        # "from evolve import fitness" loads the module evolve.evaluation.fitness
         targets = {
             f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names
         }
@@ -86,31 +86,77 @@ def local_imports(path: Path) -> list[str]:
     return out
 
 
+#: evolve's tiers, lowest first (evolve/__init__.py): a module imports from its own tier or below
+TIERS = (
+    "evolve.records",
+    "evolve.config",
+    "evolve.evaluation",
+    "evolve.ga",
+    "evolve.commands",
+    "evolve.paper",
+    "evolve.cli",
+)
+
+
+def tier(name: str) -> int:
+    if name == "evolve":  # the package's docstring, importing nothing
+        return -1
+    for i, top in enumerate(TIERS):
+        if name == top or name.startswith(top + "."):
+            return i
+    raise AssertionError(f"{name} belongs to no tier of {TIERS}")
+
+
 def test_the_evolve_modules_import_each_other_without_a_cycle():
     graph = import_graph()
-    assert {"evolve.cli", "evolve.run", "evolve.config", "evolve.envs"} <= set(graph)
+    assert {"evolve.cli", "evolve.ga.run", "evolve.config.schema", "evolve.config.envs"} <= set(
+        graph
+    )
     try:
         order = list(TopologicalSorter(graph).static_order())
     except CycleError as exc:
         raise AssertionError(f"import cycle: {' -> '.join(exc.args[1])}") from None
     assert set(order) == set(graph)
-    # arrows point down: the env lookup, the errors and the YAML know nothing of the config
-    for low in ("evolve.envs", "evolve.errors", "evolve.yamlio", "evolve.workers"):
-        assert "evolve.config" not in closure(graph, low), low
+
+
+def test_no_module_imports_from_a_higher_tier():
+    graph = import_graph()  # function-local imports included
+    upward = sorted(
+        f"{name} -> {dep}" for name, deps in graph.items() for dep in deps if tier(dep) > tier(name)
+    )
+    assert upward == []
+    # within the config tier too: the env lookup, the errors and the YAML know nothing of the
+    # config schema
+    for low in ("evolve.config.envs", "evolve.config.errors", "evolve.config.yamlio"):
+        assert "evolve.config.schema" not in closure(graph, low), low
 
 
 def test_the_ga_core_imports_no_plotting_and_imports_at_the_top():
     graph = import_graph()
-    core = closure(graph, "evolve.run")
-    assert {"evolve.run", "evolve.checkpoint", "evolve.outputs", "evolve.fitness"} <= core
-    assert not core & {"evolve.plots", "evolve.replay", "evolve.summary", "evolve.cli"}
+    core = closure(graph, "evolve.ga.run")
+    assert {
+        "evolve.ga.run",
+        "evolve.ga.checkpoint",
+        "evolve.ga.outputs",
+        "evolve.evaluation.fitness",
+    } <= core
+    assert not core & {
+        "evolve.commands.plots",
+        "evolve.commands.replay",
+        "evolve.commands.summary",
+        "evolve.cli",
+    }
     for name in sorted(core):
         assert local_imports(MODULES[name]) == [], name
     # the command line imports bench, evaluate and the reproduction when chosen, nothing else late
-    assert sorted(local_imports(MODULES["evolve.cli"])) == ["evolve", "evolve", "evolve.paper"]
+    assert sorted(local_imports(MODULES["evolve.cli"])) == [
+        "evolve.commands",
+        "evolve.commands",
+        "evolve.paper",
+    ]
     code = (
-        "import sys, evolve.run; print(sorted(m for m in sys.modules if m.startswith("
-        "('matplotlib', 'evolve.plots'))))"
+        "import sys, evolve.ga.run; print(sorted(m for m in sys.modules if m.startswith("
+        "('matplotlib', 'evolve.commands.plots'))))"
     )
     out = subprocess.run(
         [sys.executable, "-c", code],
@@ -121,4 +167,3 @@ def test_the_ga_core_imports_no_plotting_and_imports_at_the_top():
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
-

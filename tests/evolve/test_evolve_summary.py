@@ -3,8 +3,8 @@ reproduction's report.md: exact strings from hand-made inputs."""
 
 import json
 
-from evolve.summary import format_score, read_logbook, scenario_table, summary
-from evolve.tables import format_records, format_table
+from evolve.commands.summary import format_score, read_logbook, scenario_table, summary
+from evolve.commands.tables import format_records, format_table
 
 
 def test_text_table_right_aligns_under_an_underlined_header():

@@ -1,8 +1,8 @@
 """What ``evolve run``, ``resume``, ``replay`` and ``show`` do and print (registered in
 :mod:`evolve.cli`); each takes the parsed arguments and returns the exit code.
 
-``run`` and ``resume`` build the run's :class:`~evolve.fitness.EvalSpec` once, start the
-backend with it, hand both to the GA (:mod:`evolve.run`) and draw ``fitness.png`` when it ends
+``run`` and ``resume`` build the run's :class:`~evolve.evaluation.fitness.EvalSpec` once, start the
+backend with it, hand both to the GA (:mod:`evolve.ga.run`) and draw ``fitness.png`` when it ends
 (the GA core draws no figure).
 """
 
@@ -18,19 +18,26 @@ import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-from evolve import backends, bundled, run
-from evolve.checkpoint import (
+from evolve.commands.plots import plot_fitness
+from evolve.commands.replay import fitness_matches, load_best, replay
+from evolve.commands.summary import format_score, summary
+from evolve.config import bundled
+from evolve.config.envs import probe_env
+from evolve.config.errors import EXIT_INTERRUPTED, EXIT_OK, ConfigError
+from evolve.config.load import load_config, load_run_config
+from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
+from evolve.evaluation import backends
+from evolve.evaluation.fitness import EvalSpec
+from evolve.evaluation.scenarios import outcome_counts
+from evolve.ga import run
+from evolve.ga.checkpoint import (
     GAState,
     NoCheckpointYet,
     list_checkpoints,
     prepare_resume,
     remove_interrupted_writes,
 )
-from evolve.config import RUN_CONFIG_FILE, RunConfig, load_config, load_run_config
-from evolve.envs import probe_env
-from evolve.errors import EXIT_INTERRUPTED, EXIT_OK, ConfigError
-from evolve.fitness import EvalSpec
-from evolve.outputs import (
+from evolve.ga.outputs import (
     FITNESS_FIGURE,
     LOCK_FILE,
     check_unlocked,
@@ -40,12 +47,8 @@ from evolve.outputs import (
     run_lock,
     run_log,
 )
-from evolve.plots import plot_fitness
-from evolve.progress import print_progress
-from evolve.provenance import differences, result_versions
-from evolve.replay import fitness_matches, load_best, replay
-from evolve.scenarios import outcome_counts
-from evolve.summary import format_score, summary
+from evolve.ga.progress import print_progress
+from evolve.records.provenance import differences, result_versions
 
 
 @contextlib.contextmanager

@@ -9,9 +9,9 @@
 - ``ratio``: env_steps_per_s / raw_steps_per_s;
 - ``realtime_factor``: simulated seconds per wall second in the env;
 - ``evals_per_s_1``, ``evals_per_s_2``: full-episode fitness evaluations per second through the
-  evolve evaluation path (:func:`evolve.backends.evaluate_genes`, the GA's) with 1 and 2 workers,
-  on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed seed), worker
-  start-up excluded; ``speedup`` between them;
+  evolve evaluation path (:func:`evolve.evaluation.backends.evaluate_genes`, the GA's) with 1 and 2
+  workers, on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed seed),
+  worker start-up excluded; ``speedup`` between them;
 - ``yaw_run_projected_s``: 30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up;
 - ``limit_steps_per_s``: the physical limit of the env's workload: its default-gait episode
   replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the
@@ -22,7 +22,7 @@
   ``parallel_efficiency``: ``speedup`` / parallel_limit;
 - ``scenarios_per_s_2``: randomized-scenario episodes per second with 2 workers (the robust
   tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
-  with the held-out randomization (:data:`evolve.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
+  with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
 - ``controller_us``, ``readout_us``, ``physics_us``, ``task_us``: the mean cost of one control
   step of that episode in the closed loop, split (:meth:`hunter_env.timing.Workload.split`);
 - ``compile_s``, ``compile_warm_s``: the controller's JIT compilation in a fresh process with an
@@ -51,14 +51,14 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from evolve.backends import evaluate_genes
-from evolve.bundled import directory as configs_directory
-from evolve.config import load_config
-from evolve.errors import ConfigError
-from evolve.fitness import EvalSpec
-from evolve.provenance import versions
-from evolve.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
-from evolve.tables import format_table
+from evolve.commands.tables import format_table
+from evolve.config.bundled import directory as configs_directory
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config
+from evolve.evaluation.backends import evaluate_genes
+from evolve.evaluation.fitness import EvalSpec
+from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
+from evolve.records.provenance import versions
 from hunter_env import timing
 from hunter_env.env import default_action
 from hunter_env.model import build_model
@@ -90,7 +90,7 @@ KEYS = (
 ENV_ID = "HunterSlope-v0"
 #: randomized scenarios per genome for scenarios_per_s_2
 SCENARIOS = 4
-#: the config whose run the bench projects, as shipped with evolve (evolve/bundled.py)
+#: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
 YAW_CONFIG = "yaw.yaml"
 
 

@@ -9,9 +9,9 @@ The loop (DEAP's ``eaSimple`` with elitism, generations counted from 1)::
                    the run takes over its result: ``ga.reuse_fitness``)
                    population = elites + offspring
 
-After each generation the checkpoint (:mod:`evolve.checkpoint`) and the run's files
-(:mod:`evolve.outputs`) are written, and resume starts at the next generation. With the
-evaluations independent of the worker and of the order (see :mod:`evolve.fitness`), an
+After each generation the checkpoint (:mod:`evolve.ga.checkpoint`) and the run's files
+(:mod:`evolve.ga.outputs`) are written, and resume starts at the next generation. With the
+evaluations independent of the worker and of the order (see :mod:`evolve.evaluation.fitness`), an
 interrupted and resumed run ends with the same population, hall of fame and logbook as an
 uninterrupted one, bar the wall-clock columns.
 
@@ -31,15 +31,16 @@ from pathlib import Path
 
 from deap import algorithms, tools
 
-from evolve import backends, fitness, toolbox
-from evolve.checkpoint import GAState, Resume, save_checkpoint
-from evolve.config import RunConfig
-from evolve.fitness import EvalResult, EvalSpec
-from evolve.genome import derive_seed
-from evolve.outputs import logbook_header, run_log, write_outputs, write_run_files
-from evolve.progress import print_progress, progress_line
-from evolve.provenance import result_versions
-from evolve.scenarios import outcome_counts
+from evolve.config.genome import derive_seed
+from evolve.config.schema import RunConfig
+from evolve.evaluation import backends, fitness
+from evolve.evaluation.fitness import EvalResult, EvalSpec
+from evolve.evaluation.scenarios import outcome_counts
+from evolve.ga import toolbox
+from evolve.ga.checkpoint import GAState, Resume, save_checkpoint
+from evolve.ga.outputs import logbook_header, run_log, write_outputs, write_run_files
+from evolve.ga.progress import print_progress, progress_line
+from evolve.records.provenance import result_versions
 
 log = logging.getLogger("evolve")
 
@@ -117,7 +118,7 @@ def evolve(
 ) -> GAState:
     """Run generations ``state.generation + 1 .. config.ga.generations`` (all, if ``state`` is
     None) on ``backend``, checkpointing each; ``stop_after``: stop once that generation is done
-    (tests); ``code_versions``: :func:`~evolve.provenance.result_versions` of the code the
+    (tests); ``code_versions``: :func:`~evolve.records.provenance.result_versions` of the code the
     workers run (default: now)."""
     ga = config.ga
     map_fn = partial(backend.map, on_lost=partial(fitness.lost_result, spec))
@@ -207,7 +208,7 @@ def resume(
     progress: Progress = print_progress,
 ) -> GAState:
     """Continue a run from its last checkpoint (generation k done -> starts at k + 1);
-    ``point``: :func:`evolve.checkpoint.prepare_resume`, the config with the runtime settings
+    ``point``: :func:`evolve.ga.checkpoint.prepare_resume`, the config with the runtime settings
     that this continuation uses."""
     config, state, run_dir = point.config, point.state, point.run_dir
     spec = EvalSpec.from_config(config) if spec is None else spec

@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from evolve.errors import ConfigError
+from evolve.config.errors import ConfigError
 
 _INT_RE = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
 _FLOAT_RE = re.compile(

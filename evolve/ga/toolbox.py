@@ -11,7 +11,7 @@ Toolbox names (DEAP's conventions, as in ``deap.algorithms``):
 - ``mate``: bounded simulated binary crossover (``tools.cxSimulatedBinaryBounded``);
 - ``mutate``: bounded polynomial mutation (``tools.mutPolynomialBounded``);
 - ``select``: tournament selection (``tools.selTournament``);
-- ``evaluate``: :func:`evolve.fitness.evaluate` bound to the run's :class:`EvalSpec`;
+- ``evaluate``: :func:`evolve.evaluation.fitness.evaluate` bound to the run's :class:`EvalSpec`;
 - ``map``: the backend's map (parallel, order preserving).
 
 All of DEAP's operators draw from Python's ``random`` module, so the GA's random stream is that
@@ -26,8 +26,8 @@ from collections.abc import Callable
 import numpy as np
 from deap import base, creator, tools
 
-from evolve import fitness
-from evolve.genome import GeneSpace, random_genes
+from evolve.config.genome import GeneSpace, random_genes
+from evolve.evaluation import fitness
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", RuntimeWarning)  # re-created on module reload

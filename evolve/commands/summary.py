@@ -9,11 +9,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from evolve.config import RUN_CONFIG_FILE, read_config_file
-from evolve.errors import ConfigError
-from evolve.outputs import BEST_FILE, LOGBOOK_FILE, BestSummary, read_best
-from evolve.scenarios import outcome_counts
-from evolve.tables import format_records
+from evolve.commands.tables import format_records
+from evolve.config.errors import ConfigError
+from evolve.config.schema import RUN_CONFIG_FILE
+from evolve.config.yamlio import read_config_file
+from evolve.evaluation.scenarios import outcome_counts
+from evolve.ga.outputs import BEST_FILE, LOGBOOK_FILE, BestSummary, read_best
 
 #: the logbook's column that every row fills with a number
 _NUMERIC = ("gen",)

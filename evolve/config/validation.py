@@ -2,10 +2,11 @@
 
 The types accept what a user means and nothing else: a number is an int or a float (an int where
 an int is asked for), never a boolean or a string, and a real number is finite. The config schema
-(:mod:`evolve.config`) is built from them, the env checks reuse them through :func:`validated`, and
+(:mod:`evolve.config.schema`, :mod:`evolve.config.evaluation`) is built from them and
+:class:`Model`, the env checks reuse them through :func:`validated`, and
 the command line's numeric options through :func:`argument_type`. :func:`issues_of` turns a
-pydantic error into :class:`~evolve.errors.ConfigIssue` s that name the key's dotted path and what
-is allowed.
+pydantic error into :class:`~evolve.config.errors.ConfigIssue` s that name the key's dotted path
+and what is allowed.
 """
 
 from __future__ import annotations
@@ -15,9 +16,9 @@ import functools
 from collections.abc import Callable, Sequence
 from typing import Annotated, Any
 
-from pydantic import BaseModel, Field, TypeAdapter, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
-from evolve.errors import ConfigIssue, did_you_mean
+from evolve.config.errors import ConfigIssue, did_you_mean
 
 #: a finite real number (an int is taken as a float)
 Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]
@@ -27,6 +28,12 @@ Probability = Annotated[float, Field(strict=True, ge=0.0, le=1.0, allow_inf_nan=
 PositiveReal = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
 #: true or false
 Flag = Annotated[bool, Field(strict=True)]
+
+
+class Model(BaseModel):
+    """The base of every config model: unknown keys are errors, a validated model is frozen."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 def Int(ge: int, le: int | None = None) -> Any:  # noqa: N802 - used like a type

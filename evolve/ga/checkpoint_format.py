@@ -16,7 +16,7 @@ whatever code it names). The file is one line of JSON::
   GA attached to it: score, status, generation, ...);
 - ``logbook``: ``header`` and ``rows`` (one object per generation);
 - ``known``: the evaluations kept for ``ga.reuse_fitness``: ``genes``, ``generation``, ``result``
-  (the fields of an :class:`~evolve.fitness.EvalResult`).
+  (the fields of an :class:`~evolve.evaluation.fitness.EvalResult`).
 
 Attributes and results are stored field by field, whatever fields they have, so a new field needs
 no new format version; they must be plain JSON data (objects with string keys, arrays, strings,
@@ -45,8 +45,8 @@ from typing import Annotated, Any, Literal
 from deap import creator, tools
 from pydantic import BaseModel, ConfigDict, Field, JsonValue, TypeAdapter, ValidationError
 
-from evolve import toolbox
-from evolve.fitness import EvalResult
+from evolve.evaluation.fitness import EvalResult
+from evolve.ga import toolbox
 
 FORMAT_NAME = "evolve-checkpoint"
 #: the version of the JSON format (1 was the pickle format)
@@ -157,7 +157,7 @@ def _individual_data(ind) -> dict:
 
 
 def content_of(state, fingerprint: str, versions: dict[str, str]) -> dict:
-    """The ``content`` of a checkpoint of ``state`` (an :class:`evolve.checkpoint.GAState`), as
+    """The ``content`` of a checkpoint of ``state`` (an :class:`evolve.ga.checkpoint.GAState`), as
     plain data; TypeError if some of it is not plain JSON data."""
     if state.logbook.chapters:
         raise TypeError("cannot checkpoint a logbook with chapters")
@@ -252,7 +252,7 @@ def _individual(entry: _Individual):
 
 
 def decode(raw: bytes) -> tuple[dict[str, Any], str, dict[str, str]]:
-    """(the fields of an :class:`evolve.checkpoint.GAState`, config fingerprint, code versions)
+    """(the fields of an :class:`evolve.ga.checkpoint.GAState`, config fingerprint, code versions)
     of a checkpoint file's bytes; FormatError if they are not an intact checkpoint."""
     content = _verified(raw)
     rnd = content.random

@@ -8,19 +8,22 @@ and returns a list in input order::
         results = backend.map(partial(fitness.evaluate, spec), genes_list)
 
 ``fn`` must be a picklable module-level callable (a ``functools.partial`` of one is fine). Each
-worker process keeps one env (:mod:`evolve.workers`: built when the worker starts, reused by
-:func:`evolve.fitness.evaluate`), so a backend is created once per run, not per generation.
+worker process keeps one env (:mod:`evolve.evaluation.workers`: built when the worker starts,
+reused by :func:`evolve.evaluation.fitness.evaluate`), so a backend is created once per run, not
+per generation.
 
 Engines (:data:`BACKENDS`; the config's ``backend`` accepts exactly these names):
 
-- "process": :class:`ProcessBackend`, worker processes on this machine (:mod:`evolve.pool`);
-- "dask": ``evolve.dask_backend.DaskBackend``, the tasks of a dask.distributed cluster (a
+- "process": :class:`ProcessBackend`, worker processes on this machine
+(:mod:`evolve.evaluation.pool`);
+- "dask": ``evolve.evaluation.dask_backend.DaskBackend``, the tasks of a dask.distributed cluster (a
   ``LocalCluster`` or a running scheduler). Its module is imported only when it is chosen, so that
-  ``import evolve`` never imports dask; :func:`missing_requirement` tells, without importing it,
-  whether the optional packages it needs are installed (the config checks that).
+  ``import evolve`` never imports dask; :func:`evolve.config.engines.missing_requirement` tells,
+  without importing it, whether the optional packages it needs are installed (the config checks
+  that).
 
 Adding an engine: subclass :class:`Backend`, implement ``_start``, ``map`` and ``close``, list it in
-:data:`BACKENDS` (and its optional packages in :data:`REQUIREMENTS`), its options in
+:data:`BACKENDS` (its name and optional packages in :mod:`evolve.config.engines`), its options in
 :func:`backend_for`.
 
 :func:`evaluate_genes` is the reusable evaluation path (the GA, ``evolve bench``): a list of
@@ -30,7 +33,6 @@ genomes, N workers -> results and timings.
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import logging
 import multiprocessing
 import os
@@ -40,9 +42,10 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any, ClassVar
 
-from evolve import fitness, workers
-from evolve.fitness import EvalResult, EvalSpec
-from evolve.pool import Batch, EvalClock, Event, Loss, WorkerPool, seconds
+from evolve.config.engines import missing_requirement
+from evolve.evaluation import fitness, workers
+from evolve.evaluation.fitness import EvalResult, EvalSpec
+from evolve.evaluation.pool import Batch, EvalClock, Event, Loss, WorkerPool, seconds
 
 log = logging.getLogger("evolve")
 
@@ -114,8 +117,8 @@ class Backend:
 
 
 class ProcessBackend(Backend):
-    """Worker processes on this machine (:class:`evolve.pool.WorkerPool`), one evaluation at a
-    time each.
+    """Worker processes on this machine (:class:`evolve.evaluation.pool.WorkerPool`), one
+    evaluation at a time each.
 
     A worker that dies (SIGKILL, segfault, OOM) or hangs past the timeout (:class:`EvalClock`;
     it is killed) costs only the evaluation it was running: that one is run again, charged one
@@ -253,39 +256,12 @@ class ProcessBackend(Backend):
 
 
 #: name -> the class, or "module:Class" for an engine whose module imports optional packages
-#: (imported by :func:`backend_class` when chosen); the config's ``backend`` accepts these names
+#: (imported by :func:`backend_class` when chosen); the names are the config's
+#: (:data:`evolve.config.engines.ENGINES`)
 BACKENDS: dict[str, type[Backend] | str] = {
     "process": ProcessBackend,
-    "dask": "evolve.dask_backend:DaskBackend",
+    "dask": "evolve.evaluation.dask_backend:DaskBackend",
 }
-#: name -> (the modules an engine needs beyond the base install, how to install them)
-REQUIREMENTS: dict[str, tuple[tuple[str, ...], str]] = {
-    "dask": (
-        ("dask", "distributed"),
-        'pip install -e ".[cluster]" in the hunter checkout (or pip install '
-        '"dask[distributed]>=2024.1")',
-    ),
-}
-
-
-def missing_requirement(name: str) -> str | None:
-    """Why backend ``name`` cannot be used here (its optional packages are not installed), or
-    None. Looks the modules up without importing them."""
-    modules, install = REQUIREMENTS.get(name, ((), ""))
-    absent = [m for m in modules if not _importable(m)]
-    if not absent:
-        return None
-    return (
-        f"backend {name!r} needs {', '.join(modules)}, and {', '.join(absent)} "
-        f"{'is' if len(absent) == 1 else 'are'} not installed; install with: {install}"
-    )
-
-
-def _importable(module: str) -> bool:
-    try:
-        return importlib.util.find_spec(module) is not None
-    except (ImportError, ValueError):  # a broken install, or sys.modules[module] without a spec
-        return False
 
 
 def backend_class(name: str) -> type[Backend]:

@@ -10,9 +10,9 @@ returning a ``hunter_env.names.ActionContract``. The gait options of a reset
 a classmethod ``gait_option_contract()``; an env without one takes no gait genes.
 
 An env's domain-randomization draw for a reset seed, without building it (what stratified
-scenarios are chosen by, :mod:`evolve.scenarios`), is the entry point's ``randomization_draw``
-(a static or class method taking the seed, the course and the DR keyword arguments, returning an
-object with ``.friction`` and ``.first_slope_deg``; HunterEnv declares
+scenarios are chosen by, :mod:`evolve.evaluation.scenarios`), is the entry point's
+``randomization_draw`` (a static or class method taking the seed, the course and the DR keyword
+arguments, returning an object with ``.friction`` and ``.first_slope_deg``; HunterEnv declares
 :func:`hunter_env.arguments.randomization_draw`).
 """
 
@@ -26,7 +26,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from evolve.errors import did_you_mean
+from evolve.config.errors import did_you_mean
 
 #: the package imported to register a bare env id
 DEFAULT_ENV_PACKAGE = "hunter_env"
@@ -198,3 +198,36 @@ def probe_each(
         if blamed:
             return blamed
     return [(None, error)]
+
+
+# -- the registry: a course's time limit and an env's own course -----------------------------
+def episode_limit(env_id: str, course: str | None, configured: int | None) -> int | None:
+    """A scenario's time limit: ``configured`` (the config's ``env.max_episode_steps``) if set;
+    else, for a course, that of the registered id with the same entry point and that course
+    (slope2 on HunterSlope-v0 gets HunterCourse-v0's); else None (the id's own)."""
+    if configured is not None or course is None:
+        return configured
+    spec = gym.registry.get(env_id.rpartition(":")[2])
+    if spec is None:
+        return None
+    for name in sorted(gym.registry):
+        other = gym.registry[name]
+        if other.entry_point == spec.entry_point and (other.kwargs or {}).get("course") == course:
+            return other.max_episode_steps
+    return None
+
+
+def configured_course(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+    """The course argument an env runs with (``env_kwargs``', else its registration's; a name
+    or a segment list), or None (the env class's default)."""
+    course = env_kwargs.get("course")
+    if course is None:
+        spec = gym.registry.get(env_id.rpartition(":")[2])
+        course = (spec.kwargs or {}).get("course") if spec is not None else None
+    return course
+
+
+def own_course(env_id: str, env_kwargs: Mapping[str, Any]) -> str | None:
+    """The name of the course an env runs without a course argument given (None: unknown)."""
+    course = configured_course(env_id, env_kwargs)
+    return course if isinstance(course, str) else None

@@ -5,9 +5,9 @@ random draws happen to.
 The rule (deterministic; pure numpy on the candidates' draws, nothing simulated):
 
 1. Each candidate seed's draw is read without building an env (the env's
-   ``randomization_draw``, :mod:`evolve.envs`), giving a point (angle, friction); a coordinate
-   the randomization leaves constant (no slope jitter, no friction range, a flat course) is the
-   same for every candidate.
+   ``randomization_draw``, :mod:`evolve.config.envs`), giving a point (angle, friction); a
+   coordinate the randomization leaves constant (no slope jitter, no friction range, a flat course)
+   is the same for every candidate.
 2. Each coordinate becomes the candidate's rank in the pool scaled to [0, 1]
    ((rank) / (P - 1), ties by pool order); a constant coordinate is 0.5 for all.
 3. The targets are the cell midpoints of a grid in that rank (quantile) space: with both
@@ -21,8 +21,8 @@ The rule (deterministic; pure numpy on the candidates' draws, nothing simulated)
    rank space; a tie goes to the earlier candidate in the pool).
 
 The pool is the first :data:`POOL_PER_SCENARIO` x K seeds of the run's tuning seed stream
-(:func:`evolve.scenarios.tuning_seeds`), so it and the choice follow from the run's seed alone
-and are the same for every genome (common random numbers).
+(:func:`evolve.evaluation.scenarios.tuning_seeds`), so it and the choice follow from the run's seed
+alone and are the same for every genome (common random numbers).
 """
 
 from __future__ import annotations
@@ -34,8 +34,6 @@ import numpy as np
 
 #: candidates per stratified scenario: the pool is the first 64 K tuning seeds
 POOL_PER_SCENARIO = 64
-#: the most scenarios a stratified evaluation may have (the choice costs K x 64 K distances)
-MAX_STRATIFIED = 256
 #: the friction quantiles of the grid's two levels (slippery, grippy)
 FRICTION_LEVELS = 2
 

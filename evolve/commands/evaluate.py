@@ -3,8 +3,8 @@
 The gait of best.json and, beside it on the same episodes, the controller's default gait and the
 paper's Sec III.E gait (hunter_env.actions) trot N randomized variants of each course (default:
 50 of slope1 and 50 of slope2). The variants are drawn by the env at reset from held-out seeds,
-which no tuning scenario uses (evolve/scenarios.py: tuning seeds lie in [0, 2**32), held-out
-ones in [2**32, 2**33)), with the run's evaluation.randomize, or, for a run without one,
+which no tuning scenario uses (evolve/evaluation/scenarios.py: tuning seeds lie in [0, 2**32),
+held-out ones in [2**32, 2**33)), with the run's evaluation.randomize, or, for a run without one,
 slope jitter 5 deg, friction 0.5-0.9, trunk mass x0.9-1.1, reset noise 0.02.
 
 Per course and gait: reached the end and fell (% of N), the mean over the episodes of the
@@ -33,15 +33,15 @@ from typing import Any
 
 import numpy as np
 
-from evolve import backends, fitness, outputs
-from evolve.atomicio import atomic_write, jsonable, write_json
-from evolve.config import RUN_CONFIG_FILE
-from evolve.envs import EnvLookupError, env_info, probe_env
-from evolve.errors import EXIT_OK, ConfigError
-from evolve.outputs import BEST_FILE
-from evolve.plots import plot_evaluate
-from evolve.progress import format_duration
-from evolve.scenarios import (
+from evolve.commands.plots import plot_evaluate
+from evolve.commands.tables import format_table
+from evolve.config.envs import EnvLookupError, env_info, probe_env
+from evolve.config.errors import EXIT_OK, ConfigError
+from evolve.config.schema import RUN_CONFIG_FILE
+from evolve.config.validation import Int, argument_type
+from evolve.config.yamlio import read_config_file
+from evolve.evaluation import backends, fitness
+from evolve.evaluation.scenarios import (
     DEFAULT_HELD_OUT_RANDOMIZE,
     HELD_OUT_SEEDS,
     OUTCOMES,
@@ -50,10 +50,11 @@ from evolve.scenarios import (
     make_scenarios,
     outcome,
 )
-from evolve.tables import format_table
-from evolve.validation import Int, argument_type
-from evolve.workers import env_key
-from evolve.yamlio import read_config_file
+from evolve.evaluation.workers import env_key
+from evolve.ga import outputs
+from evolve.ga.outputs import BEST_FILE
+from evolve.ga.progress import format_duration
+from evolve.records.atomicio import atomic_write, jsonable, write_json
 from hunter_env.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES
 
@@ -130,7 +131,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 # -- inputs ----------------------------------------------------------------------------------------
 def read_best(path: Path) -> dict:
     """best.json (of a run directory, or the file), or ConfigError naming the file and what is
-    wrong with it (:func:`evolve.outputs.read_best`)."""
+    wrong with it (:func:`evolve.ga.outputs.read_best`)."""
     best, folder = outputs.read_best(path, "evaluate")
     file = folder / BEST_FILE if Path(path).is_dir() else Path(path)
     action = {str(k): float(v) for k, v in best["action"].items()}
@@ -160,7 +161,8 @@ def gaits(best: Mapping[str, Any], action_names: Sequence[str]) -> dict[str, lis
 
 def reset_options(best: Mapping[str, Any], names: Sequence[str]) -> dict[str, dict | None]:
     """gait name -> the options of its resets: best.json's gait options (if it was tuned with
-    any, :func:`evolve.fitness.recorded_gait`), None (the env's defaults) for the others."""
+    any, :func:`evolve.evaluation.fitness.recorded_gait`), None (the env's defaults) for the
+    others."""
     gait = fitness.recorded_gait(best)
     return {n: ({"gait": gait} if n == "best" and gait is not None else None) for n in names}
 

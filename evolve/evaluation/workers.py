@@ -3,8 +3,8 @@
 Each process (a pool worker, a Dask worker, or the main process evaluating in place) holds one
 env per distinct (id, kwargs, time limit) its scenarios ask for (up to :data:`MAX_ENVS`, the
 least recently used dropped first), built when the worker starts or on first use, and keeps them
-while the runs it serves ask for the same envs; :func:`evolve.fitness.evaluate` evaluates with
-them. A run over a list of courses builds one env per course, not one per episode.
+while the runs it serves ask for the same envs; :func:`evolve.evaluation.fitness.evaluate`
+evaluates with them. A run over a list of courses builds one env per course, not one per episode.
 """
 
 from __future__ import annotations
@@ -18,14 +18,14 @@ from collections import OrderedDict
 from collections.abc import Iterable, Mapping
 from typing import Any, Protocol
 
-from evolve.envs import make_env
+from evolve.config.envs import make_env
 
 #: envs a process keeps at most (a Dask worker serving many runs would otherwise collect them)
 MAX_ENVS = 8
 
 
 class EnvSpec(Protocol):
-    """Which env a worker must hold (an :class:`evolve.fitness.EvalSpec` is one)."""
+    """Which env a worker must hold (an :class:`evolve.evaluation.fitness.EvalSpec` is one)."""
 
     env_id: str
     env_kwargs: Mapping[str, Any]

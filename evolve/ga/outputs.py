@@ -34,13 +34,13 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from evolve.atomicio import atomic_write, jsonable, new_file_mode, write_json
-from evolve.checkpoint import GAState
-from evolve.config import RUN_CONFIG_FILE, RunConfig
-from evolve.errors import ConfigError
-from evolve.fitness import EvalSpec
-from evolve.provenance import versions
-from evolve.validation import Int, Real, issues_of
+from evolve.config.errors import ConfigError
+from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
+from evolve.config.validation import Int, Real, issues_of
+from evolve.evaluation.fitness import EvalSpec
+from evolve.ga.checkpoint import GAState
+from evolve.records.atomicio import atomic_write, jsonable, new_file_mode, write_json
+from evolve.records.provenance import versions
 
 VERSIONS_FILE = "versions.json"
 LOGBOOK_FILE = "logbook.csv"

@@ -1,6 +1,6 @@
 """The run configs that ship with evolve, found by name from any directory.
 
-The repository's ``configs/*.yaml`` are installed as the data package ``evolve.configs``
+The repository's ``configs/*.yaml`` are installed as the data package ``evolve.config.files``
 (pyproject.toml maps ``configs/`` onto it), in an editable install and in a wheel alike, so
 ``evolve run yaw`` works wherever it is typed; a path to a YAML file works as well.
 """
@@ -10,10 +10,10 @@ from __future__ import annotations
 from importlib.resources import files
 from pathlib import Path
 
-from evolve.errors import ConfigError, did_you_mean
+from evolve.config.errors import ConfigError, did_you_mean
 
 #: the package that holds the bundled configs
-PACKAGE = "evolve.configs"
+PACKAGE = "evolve.config.files"
 SUFFIX = ".yaml"
 
 

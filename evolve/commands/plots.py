@@ -2,7 +2,7 @@
 
 - :func:`plot_fitness`: a run's best and mean fitness per generation (``fitness.png``);
 - :func:`plot_body_angles`, :func:`plot_foot_trajectory`: one replayed episode
-  (``evolve replay``, an :class:`evolve.replay.EpisodeTrace`);
+  (``evolve replay``, an :class:`evolve.commands.replay.EpisodeTrace`);
 - :func:`plot_angles`, :func:`plot_xy`: the figures of ``evolve reproduce``'s report;
 - :func:`plot_evaluate`: ``evolve evaluate``'s held-out test (``evaluate.png``);
 - :func:`plot_weight_study`: the report's study of Eq (4)'s weights (``weights.png``).
@@ -19,7 +19,7 @@ import numpy as np
 from hunter_env.names import LEGS
 
 if TYPE_CHECKING:
-    from evolve.replay import EpisodeTrace
+    from evolve.commands.replay import EpisodeTrace
 
 
 def pyplot():

@@ -1,8 +1,8 @@
 """Worker processes that run one call at a time each, sent over a pipe of their own when idle.
 
-The engine of the process backend (:class:`evolve.backends.ProcessBackend` decides what to run,
-retry, stop or give up). ``concurrent.futures.ProcessPoolExecutor`` hands calls to a shared queue
-ahead of its workers and breaks as a whole when one of them dies, so that it cannot tell which
+The engine of the process backend (:class:`evolve.evaluation.backends.ProcessBackend` decides what
+to run, retry, stop or give up). ``concurrent.futures.ProcessPoolExecutor`` hands calls to a shared
+queue ahead of its workers and breaks as a whole when one of them dies, so that it cannot tell which
 call a dead worker was running. A :class:`WorkerPool` knows which call each worker holds: a worker
 that dies, or is stopped because it hangs, costs only its own call, the others go on, and the
 lost worker is replaced (:meth:`WorkerPool.fill`).

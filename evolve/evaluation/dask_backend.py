@@ -1,7 +1,7 @@
 """The "dask" backend: evaluations as the tasks of a dask.distributed cluster.
 
-Imported only when the dask backend is chosen (:func:`evolve.backends.backend_class`): importing
-evolve never imports dask. Needs the cluster extra, ``pip install -e ".[cluster]"``.
+Imported only when the dask backend is chosen (:func:`evolve.evaluation.backends.backend_class`):
+importing evolve never imports dask. Needs the cluster extra, ``pip install -e ".[cluster]"``.
 
 Where the workers come from:
 
@@ -10,8 +10,8 @@ Where the workers come from:
   nanny that starts it again if it dies;
 - a scheduler address (``tcp://host:8786``): the workers of that running cluster (``workers`` is
   then however many it has). A scheduler that does not answer within :data:`CONNECT_TIMEOUT_S`
-  is a :class:`~evolve.backends.BackendStartError`, and so are workers that cannot import this
-  package or run other versions of the code that decides results (they would give other
+  is a :class:`~evolve.evaluation.backends.BackendStartError`, and so are workers that cannot
+  import this package or run other versions of the code that decides results (they would give other
   fitnesses).
 
 How evaluations are distributed: one task per genome, submitted together for a generation; the
@@ -19,18 +19,18 @@ scheduler hands each worker one task at a time (one thread) and sends it the nex
 is done, so a fast worker takes more. Keys are unique (``pure=False``): the GA may evaluate
 identical genomes on purpose (``ga.reuse_fitness: false``) and Dask must not merge them into one
 task. Each worker builds its env once, as it joins: :class:`EnvPlugin` fills the same per-process
-cache that the process backend's initializer fills (:mod:`evolve.workers`), and
-:func:`evolve.fitness.evaluate` reuses it.
+cache that the process backend's initializer fills (:mod:`evolve.evaluation.workers`), and
+:func:`evolve.evaluation.fitness.evaluate` reuses it.
 
 A lost worker (killed, crashed, its host gone) is handled by Dask: the scheduler runs its
 unfinished tasks again elsewhere (and recomputes results only it held), the nanny restarts it. A
 task running during three worker deaths fails (``KilledWorker``: a LocalCluster's
-``allowed-failures`` matches :data:`evolve.backends.MAX_ATTEMPTS`, a remote scheduler has its own)
-and its result is ``on_lost(item, reason)``. A LocalCluster hands a worker one task at a time
-(``worker-saturation`` 1.0): a death charges the task it ran, not one queued behind it.
+``allowed-failures`` matches :data:`evolve.evaluation.backends.MAX_ATTEMPTS`, a remote scheduler
+has its own) and its result is ``on_lost(item, reason)``. A LocalCluster hands a worker one task at
+a time (``worker-saturation`` 1.0): a death charges the task it ran, not one queued behind it.
 
-A hung evaluation (:class:`~evolve.pool.EvalClock`, the config's ``eval_timeout_s``): each task
-reports its start (an event the client subscribes to); one running past half its limit is
+A hung evaluation (:class:`~evolve.evaluation.pool.EvalClock`, the config's ``eval_timeout_s``):
+each task reports its start (an event the client subscribes to); one running past half its limit is
 reported, and at its limit its worker process is killed through its nanny (on the worker's host,
 remote or not): a worker death like any other. A worker without a nanny is only reported.
 """
@@ -56,11 +56,11 @@ from distributed import Client, LocalCluster, WorkerPlugin, get_worker
 from distributed import TimeoutError as DaskTimeoutError
 from distributed.scheduler import KilledWorker
 
-from evolve import workers
-from evolve.backends import MAX_ATTEMPTS, Backend, BackendStartError, WorkerCrashError
-from evolve.fitness import EvalSpec
-from evolve.pool import EvalClock, seconds
-from evolve.provenance import differences, result_versions
+from evolve.evaluation import workers
+from evolve.evaluation.backends import MAX_ATTEMPTS, Backend, BackendStartError, WorkerCrashError
+from evolve.evaluation.fitness import EvalSpec
+from evolve.evaluation.pool import EvalClock, seconds
+from evolve.records.provenance import differences, result_versions
 
 log = logging.getLogger("evolve")
 
@@ -72,7 +72,7 @@ PLUGIN_NAME = "evolve-env"
 START_TOPIC = "evolve-evaluation-start"
 
 #: held while this process's env is used: a worker started with several threads still runs one
-#: evaluation at a time (the env of :mod:`evolve.workers` is one per process)
+#: evaluation at a time (the env of :mod:`evolve.evaluation.workers` is one per process)
 _ENV_LOCK = threading.Lock()
 
 
@@ -123,7 +123,7 @@ def kill_worker_process(pid: int) -> str:
 
 class EnvPlugin(WorkerPlugin):
     """Builds the run's env in a worker process when the worker joins the cluster (or when the
-    plugin is registered), in :mod:`evolve.workers`' per-process cache.
+    plugin is registered), in :mod:`evolve.evaluation.workers`' per-process cache.
 
     ``ignore_sigint``: the worker leaves Ctrl-C to the main process (a LocalCluster's workers
     share its terminal; the main process stops them), as the process backend's workers do."""

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 
-from evolve.errors import ConfigError, ConfigIssue
-from evolve.yamlio import load_yaml
+from evolve.config.errors import ConfigError, ConfigIssue
+from evolve.config.yamlio import load_yaml
 
 
 def collect_overrides(

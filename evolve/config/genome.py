@@ -130,6 +130,6 @@ def derive_seed(seed: int, stream: str) -> int:
     Every random stream of a run comes from the run's seed through this function, so one seed
     fixes the run and the streams do not overlap: "ga" (DEAP's operators), "evaluation" and
     "evaluation/1", "evaluation/2", ... (the reset seeds of the K scenarios), and, from
-    ``evolve evaluate --seed``, "held-out" (:mod:`evolve.scenarios`)."""
+    ``evolve evaluate --seed``, "held-out" (:mod:`evolve.evaluation.scenarios`)."""
     key = zlib.crc32(stream.encode())
     return int(np.random.SeedSequence(seed, spawn_key=(key,)).generate_state(1, np.uint32)[0])

@@ -1,10 +1,10 @@
 """``evolve replay``: a run's best genome stepped again, recorded, and plotted (body angles, foot
 trajectories; optionally a video or the live viewer).
 
-The replay runs the same :func:`evolve.fitness.run_episode` as the GA on the run's scenario 0:
-its course, its randomization (the run's ``evaluation``), its reset seed and the genome's gait
-options (:func:`scenario_zero`), so it reproduces scenario 0's stored fitness exactly (with one
-plain scenario, the run's fitness); a :class:`Recorder`, a listener of the simulation
+The replay runs the same :func:`evolve.evaluation.fitness.run_episode` as the GA on the run's
+scenario 0: its course, its randomization (the run's ``evaluation``), its reset seed and the
+genome's gait options (:func:`scenario_zero`), so it reproduces scenario 0's stored fitness exactly
+(with one plain scenario, the run's fitness); a :class:`Recorder`, a listener of the simulation
 (``env.unwrapped.sim``, a :class:`hunter_env.simulation.HunterSim`), reads it after every
 control step and changes nothing.
 """
@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from evolve.envs import make_env
-from evolve.fitness import EvalResult, recorded_gait, run_episode
-from evolve.outputs import read_best
-from evolve.plots import plot_body_angles, plot_foot_trajectory
-from evolve.scenarios import Scenario, make_scenarios
+from evolve.commands.plots import plot_body_angles, plot_foot_trajectory
+from evolve.config.envs import make_env
+from evolve.evaluation.fitness import EvalResult, recorded_gait, run_episode
+from evolve.evaluation.scenarios import Scenario, make_scenarios
+from evolve.ga.outputs import read_best
 
 
 @dataclass
@@ -83,7 +83,7 @@ class ReplayOutcome:
 
 def load_best(path: Path) -> tuple[dict, Path]:
     """best.json (a run directory or the file itself) -> (data, directory for the plots);
-    ConfigError naming the file and what is wrong (:func:`evolve.outputs.read_best`)."""
+    ConfigError naming the file and what is wrong (:func:`evolve.ga.outputs.read_best`)."""
     return read_best(path, "replay")
 
 

@@ -1,19 +1,19 @@
 """Fitness: one genome -> its K scenarios' episodes -> one :class:`EvalResult`.
 
-An episode resets the scenario's env with the scenario's reset seed (:mod:`evolve.scenarios`)
-and, when the genome names gait options, ``options={"gait": {...}}`` (:mod:`evolve.genome`; else
-the reset is ``reset(seed=s)`` exactly as before gait genes existed), then steps the same full
-action until the episode terminates or is truncated; its fitness is ``info[fitness_key]`` at
-the end. ``info["sim_unstable"]``, a non-finite fitness or any exception
-gives that episode ``failure_fitness`` and the reason, never an exception: one bad individual does
-not stop a run. The genome's fitness is the aggregate (mean, min, quantile) of its K episodes';
-with K = 1 it is the one episode's fitness and its result that episode's, exactly.
+An episode resets the scenario's env with the scenario's reset seed
+(:mod:`evolve.evaluation.scenarios`) and, when the genome names gait options, ``options={"gait":
+{...}}`` (:mod:`evolve.config.genome`; else the reset is ``reset(seed=s)`` exactly as before gait
+genes existed), then steps the same full action until the episode terminates or is truncated; its
+fitness is ``info[fitness_key]`` at the end. ``info["sim_unstable"]``, a non-finite fitness or any
+exception gives that episode ``failure_fitness`` and the reason, never an exception: one bad
+individual does not stop a run. The genome's fitness is the aggregate (mean, min, quantile) of its
+K episodes'; with K = 1 it is the one episode's fitness and its result that episode's, exactly.
 
 The same genes give the same result in any process and in any order: the scenarios are part of
 the :class:`EvalSpec`, not of a worker's state. Each process evaluates with its own envs
-(:mod:`evolve.workers`, each built once); :func:`evaluate` (a genome's K episodes, the GA's task)
-and :func:`evaluate_action` (one action on one scenario, ``evolve evaluate``'s task) are the
-module-level functions the backends send to their workers.
+(:mod:`evolve.evaluation.workers`, each built once); :func:`evaluate` (a genome's K episodes, the
+GA's task) and :func:`evaluate_action` (one action on one scenario, ``evolve evaluate``'s task) are
+the module-level functions the backends send to their workers.
 """
 
 from __future__ import annotations
@@ -27,10 +27,16 @@ from typing import Any
 
 import numpy as np
 
-from evolve import workers
-from evolve.envs import env_info
-from evolve.genome import GeneSpace
-from evolve.scenarios import Scenario, aggregate, mean_breakdown, outcome, tuning_scenarios
+from evolve.config.envs import env_info
+from evolve.config.genome import GeneSpace
+from evolve.evaluation import workers
+from evolve.evaluation.scenarios import (
+    Scenario,
+    aggregate,
+    mean_breakdown,
+    outcome,
+    tuning_scenarios,
+)
 from hunter_env.names import FITNESS_KEYS, SCORE_KEYS
 
 #: an episode that has not ended after this many env steps is a failure (no time limit?)
@@ -55,7 +61,7 @@ class EvalSpec:
     failure_fitness: float
     #: the K episodes of every genome of the run (the same for all: common random numbers)
     scenarios: tuple[Scenario, ...]
-    #: how their fitnesses make the genome's (:func:`evolve.scenarios.aggregate`)
+    #: how their fitnesses make the genome's (:func:`evolve.evaluation.scenarios.aggregate`)
     aggregate: str = "mean"
     quantile: float = 0.25
 
@@ -70,7 +76,8 @@ class EvalSpec:
 
     @classmethod
     def from_config(cls, config) -> EvalSpec:
-        """From a :class:`evolve.config.RunConfig` (the env looked up for its action layout)."""
+        """From a :class:`evolve.config.schema.RunConfig` (the env looked up for its action
+        layout)."""
         info = env_info(config.env.id)
         return cls(
             env_id=config.env.id,

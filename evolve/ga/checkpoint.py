@@ -2,7 +2,7 @@
 run continues.
 
 ``checkpoints/gen-NNNN.json`` holds the :class:`GAState` *after* generation NNNN, the config's
-fingerprint and the result-deciding code versions, as data (:mod:`evolve.checkpoint_format`:
+fingerprint and the result-deciding code versions, as data (:mod:`evolve.ga.checkpoint_format`:
 fields, version, checksum); resume starts at generation NNNN + 1. (DEAP's checkpoint recipe
 stores the generation index before it is run and so runs it twice on resume.) Each file is
 written atomically. Resume takes the newest checkpoint that loads and says which newer ones it
@@ -19,11 +19,12 @@ from typing import Any
 
 from deap import tools
 
-from evolve.atomicio import atomic_write, remove_temporaries
-from evolve.checkpoint_format import FORMAT_VERSION, FormatError, decode, encode
-from evolve.config import RUN_CONFIG_FILE, RunConfig, load_run_config
-from evolve.errors import ConfigError
-from evolve.provenance import RESULT_PACKAGES, differences, result_versions
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_run_config
+from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
+from evolve.ga.checkpoint_format import FORMAT_VERSION, FormatError, decode, encode
+from evolve.records.atomicio import atomic_write, remove_temporaries
+from evolve.records.provenance import RESULT_PACKAGES, differences, result_versions
 
 CHECKPOINT_DIR = "checkpoints"
 PICKLE_SUFFIX = ".pkl"
@@ -49,7 +50,7 @@ class GAState:
     evaluations: int = 0
     failures: int = 0
     #: genes -> (generation, result) of each evaluation whose outcome is a property of the genes
-    #: (``evolve.run.REUSABLE``), for ``ga.reuse_fitness``
+    #: (``evolve.ga.run.REUSABLE``), for ``ga.reuse_fitness``
     known: dict = field(default_factory=dict)
 
 
@@ -67,7 +68,7 @@ def write_checkpoint(path: Path, state: GAState, fingerprint: str, versions: dic
 def save_checkpoint(
     run_dir: Path, state: GAState, config: RunConfig, code_versions: dict[str, str]
 ) -> Path:
-    """``code_versions``: :func:`~evolve.provenance.result_versions` taken when the run (or
+    """``code_versions``: :func:`~evolve.records.provenance.result_versions` taken when the run (or
     resume) started, i.e. of the code the workers imported."""
     path = checkpoint_path(run_dir, state.generation)
     write_checkpoint(path, state, config.fingerprint(), code_versions)

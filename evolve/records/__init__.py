@@ -1,0 +1,5 @@
+"""What a result is stored with (the lowest tier: imports nothing of evolve).
+
+- ``atomicio``: files written whole or not at all, with the umask's permissions; plain JSON
+- ``provenance``: package versions and source hashes of a result, and what changed since
+"""
