@@ -8,7 +8,7 @@ setting's seeds that reached the end of the course.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -79,17 +79,11 @@ def _within(found: float, paper: float) -> bool:
     return abs(found - paper) / paper < IMPEDANCE_TOLERANCE
 
 
-def judge(r: Mapping[str, Any]) -> list[Claim]:
-    """Every claim, decided from the sections' numbers ``r`` (results.json's content)."""
-    out: list[Claim] = []
-
-    def add(claim: str, verdict: str, numbers: str) -> None:
-        out.append(Claim(claim, verdict, numbers))
-
-    y = r["yaw"]["settings"]
+# -- the rules: one per claim, each reading the sections' numbers ``r`` --------------------------
+def fig4_untuned(r: Mapping[str, Any]) -> Claim:
     # judged with all controls on: the condition configs/yaw.yaml tunes the trajectory under
-    un, tu = y[UNTUNED_ALL], y[TUNED_ALL]
-    add(
+    un = r["yaw"]["settings"][UNTUNED_ALL]
+    return Claim(
         "Fig 4: with the untuned 2-D trajectory the robot cannot climb; its yaw grows",
         decide(
             reached(un) < REACHED_HALF and un["Y_deg"] > YAW_GROWS_DEG,
@@ -97,42 +91,57 @@ def judge(r: Mapping[str, Any]) -> list[Claim]:
         ),
         f"reached end {un['reached_end']}/{un['runs']}, max yaw {un['Y_deg']:.1f} deg",
     )
+
+
+def fig5_tuned(r: Mapping[str, Any]) -> Claim:
+    y = r["yaw"]["settings"]
+    un, tu = y[UNTUNED_ALL], y[TUNED_ALL]
     less_yaw = tu["Y_deg"] < YAW_REDUCED_FRACTION * un["Y_deg"]
-    add(
+    return Claim(
         "Fig 5: the GA-tuned trajectory reduces yaw and climbs",
         decide(reached(tu) >= REACHED_HALF and less_yaw, reached(tu) > reached(un) or less_yaw),
         f"reached end {tu['reached_end']}/{tu['runs']} (untuned {un['reached_end']}/"
         f"{un['runs']}), max yaw {tu['Y_deg']:.1f} deg (untuned {un['Y_deg']:.1f})",
     )
-    imp = r["impedance"]
-    f, p = imp["found"], PAPER_IMPEDANCE
+
+
+def impedance_found(r: Mapping[str, Any]) -> Claim:
+    f, p = r["impedance"]["found"], PAPER_IMPEDANCE
     close = [
         _within(f["mass_kg"], p["mass_kg"]),
         _within(f["stiffness_n_per_m"], p["stiffness_n_per_m"]),
     ]
-    add(
+    return Claim(
         f"Sec III.A: the impedance GA finds M {p['mass_kg']:g} kg, K "
         f"{p['stiffness_n_per_m']:g} N/m, B {p['damping_n_s_per_m']:g} N s/m",
         decide(all(close), any(close)),
         f"found M {f['mass_kg']:.2f} kg, K {f['stiffness_n_per_m']:.0f} N/m, B "
         f"{f['damping_n_s_per_m']:.0f} N s/m (within {100 * IMPEDANCE_TOLERANCE:.0f} % counts)",
     )
+
+
+def k_sweep(r: Mapping[str, Any]) -> Claim:
     low, high = K_SWEEP_N_PER_M
-    paper_k = PAPER_GAIT["stiffness_n_per_m"]
-    add(
+    paper_k, best_k = PAPER_GAIT["stiffness_n_per_m"], r["impedance"]["best_k"]
+    return Claim(
         f"Sec III.A: the K sweep {low:.0f}-{high:.0f} N/m selects K = {paper_k:.0f} N/m",
-        decide(imp["best_k"] == paper_k, False),
-        f"best S_theta at K = {imp['best_k']:.0f} N/m",
+        decide(best_k == paper_k, False),
+        f"best S_theta at K = {best_k:.0f} N/m",
     )
-    ab = r["ablation"]
-    allc, noimp = ab[ALL_CONTROLS], ab[NO_IMPEDANCE]
-    nopos, fixed = ab[NO_POSITION], ab[FIXED_IMPEDANCE]
-    add(
+
+
+def fig13c_all_controls(r: Mapping[str, Any]) -> Claim:
+    allc = r["ablation"][ALL_CONTROLS]
+    return Claim(
         "Fig 13c: with all controls the robot trots flat -> slope -> flat",
         decide(reached(allc) >= REACHED_MOSTLY, reached(allc) > 0),
         f"reached end {allc['reached_end']}/{allc['runs']}",
     )
-    add(
+
+
+def fig13a_no_impedance(r: Mapping[str, Any]) -> Claim:
+    allc, noimp = r["ablation"][ALL_CONTROLS], r["ablation"][NO_IMPEDANCE]
+    return Claim(
         "Fig 13a: without impedance control it cannot climb, because of slip",
         decide(
             noimp["reached_top"] == 0 and noimp["slip_m_s"] > allc["slip_m_s"],
@@ -141,19 +150,30 @@ def judge(r: Mapping[str, Any]) -> list[Claim]:
         f"reached top {noimp['reached_top']}/{noimp['runs']}; slip {noimp['slip_m_s']:.3f} vs "
         f"{allc['slip_m_s']:.3f} m/s with all controls",
     )
-    add(
+
+
+def fig13b_no_position(r: Mapping[str, Any]) -> Claim:
+    nopos = r["ablation"][NO_POSITION]
+    return Claim(
         "Fig 13b: without position controls it collapses on the slope",
         decide(nopos["reached_top"] == 0 and nopos["fell"] > 0, nopos["reached_top"] == 0),
         f"reached top {nopos['reached_top']}/{nopos['runs']}, fell "
         f"{nopos['fell']}/{nopos['runs']}, max pitch {nopos['P_deg']:.1f} deg",
     )
+
+
+def variable_impedance(r: Mapping[str, Any]) -> Claim:
+    allc, fixed = r["ablation"][ALL_CONTROLS], r["ablation"][FIXED_IMPEDANCE]
     more, steadier = reached(allc) > reached(fixed), allc["Y_deg"] < fixed["Y_deg"]
-    add(
+    return Claim(
         "Conclusion: variable impedance is better than fixed impedance",
         decide(more and steadier, more or steadier),
         f"reached end {allc['reached_end']}/{allc['runs']} vs {fixed['reached_end']}/"
         f"{fixed['runs']}; max yaw {allc['Y_deg']:.1f} vs {fixed['Y_deg']:.1f} deg",
     )
+
+
+def table2_pitch(r: Mapping[str, Any]) -> Claim:
     t2 = r["table2"]
 
     def pitches(name: str) -> list[float]:
@@ -166,18 +186,20 @@ def judge(r: Mapping[str, Any]) -> list[Claim]:
     shared = pitches(SHARED_MOVEMENT)
     above = bool(pitch_mode) and min(pitch_mode) > SLOPE_RAD
     above_flat = bool(pitch_flat) and min(pitch_flat) > SLOPE_RAD
-    add(
+    return Claim(
         "Table II: rotating at the measured pitch gives pitch above the slope "
         f"({min(TABLE2_PAPER):.2f}-{max(TABLE2_PAPER):.2f} rad)",
         decide(above, above_flat),
         f"pitch 8-10 s (rad): {fmt(pitch_mode)} with the posture change, {fmt(pitch_flat)} "
         f"without it; shared {fmt(shared)}",
     )
-    f10 = r["fig10"]
-    w, wo = f10[WITH_COMPENSATION], f10[WITHOUT_COMPENSATION]
+
+
+def fig10_compensation(r: Mapping[str, Any]) -> Claim:
+    w, wo = r["fig10"][WITH_COMPENSATION], r["fig10"][WITHOUT_COMPENSATION]
     less_slip = 1.0 - w["slip_per_stance_m"] / wo["slip_per_stance_m"]
     less_acc = 1.0 - w["peak_acc_m_s2"] / wo["peak_acc_m_s2"]
-    add(
+    return Claim(
         "Fig 10: the foot-height compensation reduces slip at touchdown",
         decide(less_slip >= SLIP_LESS, max(less_slip, less_acc) >= PARTLY_LESS),
         f"slip per stance {w['slip_per_stance_m'] * 1e3:.2f} vs "
@@ -185,16 +207,43 @@ def judge(r: Mapping[str, Any]) -> list[Claim]:
         f"{w['peak_acc_m_s2']:.1f} vs {wo['peak_acc_m_s2']:.1f} m/s^2 ({100 * less_acc:+.0f} % "
         f"less); a {100 * SLIP_LESS:.0f} % reduction of slip counts",
     )
+
+
+def slope2(r: Mapping[str, Any]) -> Claim:
     s2 = r["slope2"]
     angles = ", ".join(f"{a:g}" for a in slope_angles_deg("slope2"))
-    add(
+    return Claim(
         f"Figs 15-18: with all controls it traverses slope 2 ({angles} deg)",
         decide(reached(s2) >= REACHED_MOSTLY, reached(s2) > 0),
         f"reached end {s2['reached_end']}/{s2['runs']}, max yaw {s2['Y_deg']:.1f} deg",
     )
-    if "heldout" in r:
-        out.append(judge_held_out(r["heldout"]["summary"]))
-    return out
+
+
+def held_out(r: Mapping[str, Any]) -> Claim | None:
+    """Fig 5 on held-out courses, when the report has that section."""
+    return judge_held_out(r["heldout"]["summary"]) if "heldout" in r else None
+
+
+#: the claims in the report's order, one rule each
+RULES: tuple[Callable[[Mapping[str, Any]], Claim | None], ...] = (
+    fig4_untuned,
+    fig5_tuned,
+    impedance_found,
+    k_sweep,
+    fig13c_all_controls,
+    fig13a_no_impedance,
+    fig13b_no_position,
+    variable_impedance,
+    table2_pitch,
+    fig10_compensation,
+    slope2,
+    held_out,
+)
+
+
+def judge(r: Mapping[str, Any]) -> list[Claim]:
+    """Every claim, decided from the sections' numbers ``r`` (results.json's content)."""
+    return [claim for rule in RULES if (claim := rule(r)) is not None]
 
 
 def judge_held_out(summary: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> Claim:
