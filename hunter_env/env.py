@@ -184,8 +184,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``control_dt``           | 0.01      | controller period (s); a multiple of physics_dt     |
     | ``cycles_per_step``      | 1         | gait cycles per env step                            |
     | ``w1``, ``w2``, ``w3``   | 1.0       | weights of P, R, Y in S_theta (per degree)          |
-    | ``alpha1``               | 0.001     | S_vmin gain (m/s)                                   |
-    | ``alpha2``               | 0.5       | S_vmax gain (s/m)                                   |
+    | ``alpha1``               | 0.003     | S_vmin gain (m/s)                                   |
+    | ``alpha2``               | 0.15      | S_vmax gain (s/m)                                   |
     | ``v_floor``              | 0.01      | floor on abs(V1) (m/s)                              |
     | ``score_reading``        | "monotone" | "monotone" or "paper": P, R, Y, V1, V2 (Rewards)   |
     | ``reset_noise_scale``    | 0.0       | +-uniform noise on joint qpos (rad), qvel (rad/s)   |
@@ -229,6 +229,13 @@ class HunterEnv(gym.Env, PicklesByArguments):
     Pickling or deep-copying an env gives a freshly made env with the same arguments, seed
     generator and spec (``gymnasium.utils.EzPickle``: the MuJoCo objects are rebuilt); reset it
     before stepping.
+
+    Every default, bound and step limit above is checked against the code by
+    tests/hunter_env/test_env_manual.py (and tests/test_docs.py for the step limits).
+
+    ## Version History
+
+    - v0: the first version (HunterSlope-v0, HunterCourse-v0, HunterFlat-v0).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
