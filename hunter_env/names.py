@@ -30,11 +30,10 @@ ACTION_NAMES = (
     "mass_kg",
     "stiffness_n_per_m",
 )
-#: Table I for the first four, except foot height's bounds: the upper one raised from 0.06 to
-#: 0.080 m so that the paper's own Sec III.E gait (h_f = 0.080 m) is an action, the lower one
-#: lowered from 0.030 to 0.020 m so that the robust gaits found below Table I are
-#: (hunter_env/assets/README.md "Deviations"); M and K: wide enough to hold the paper's
-#: M 18.43 kg, K 2857.54 N/m and K 3000 N/m with room around them (read-only)
+#: Table I for the first four, except foot height's bounds, 0.020-0.080 m where Table I gives
+#: 0.03-0.06: the paper's own Sec III.E gait (h_f = 0.080 m) and the robust gaits found below
+#: Table I are actions (hunter_env/assets/README.md "Deviations"); M and K: wide enough to hold the
+#: paper's M 18.43 kg, K 2857.54 N/m and K 3000 N/m with room around them (read-only)
 ACTION_LOW = np.array([0.065, 0.020, 0.440, 0.110, 5.0, 1500.0])
 ACTION_HIGH = np.array([0.085, 0.080, 0.450, 0.140, 40.0, 4500.0])
 ACTION_LOW.setflags(write=False)

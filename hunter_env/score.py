@@ -64,7 +64,7 @@ class ScoreParams:
     w3: float = 1.0
     #: S_vmin gain (m/s): S_vmin = 100 alpha1 / max(|V1|, v_floor). alpha1, alpha2: chosen by
     #: the weight study (``evolve reproduce --only weights``; docs/results.md "The weights of
-    #: Eq (4)"): the S_t that ranks gaits closest to their success rate (0.001, 0.5 before)
+    #: Eq (4)"): the S_t that ranks gaits closest to their success rate
     alpha1: float = 0.003
     #: S_vmax gain (s/m): S_vmax = 100 alpha2 V2
     alpha2: float = 0.15
