@@ -1,46 +1,29 @@
 """The env's constructor arguments, checked once: what was wrong and what is allowed, naming the
-argument (``HunterEnv argument friction must be a finite number > 0, got 0.0``), the
-per-episode draw of the domain randomization they switch on (also without an env, for a seed:
-:func:`randomization_draw`), and the gait options of a reset
-(``reset(options={"gait": {...}})``, names and bounds in :mod:`hunter_env.names`).
+argument (``HunterEnv argument friction must be a finite number > 0, got 0.0``); what they make
+(:class:`EnvArguments`). The reset's gait options are :mod:`hunter_env.reset_options`, the
+domain randomization they switch on :mod:`hunter_env.randomization`, pickling by them
+:mod:`hunter_env.pickling`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import EzPickle, seeding
 
 from hunter_env import _validate as check
 from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.model import ContactParams
-from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
+from hunter_env.randomization import episode_config
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import SimConfig
 from hunter_env.task import START_X
 from hunter_env.terrain import MAX_ANGLE_DEG, Course
 
 ARG = "HunterEnv argument"
-OPTION = "HunterEnv reset option"
-#: the keys ``reset(options=...)`` reads
-OPTION_KEYS = ("gait",)
-
-
-def _unit(name: str) -> str:
-    return " s" if name.endswith("_s") else ""
-
-
-def _bounds(name: str, low: float, high: float) -> str:
-    return f"[{low:g}, {high:g}]{_unit(name)}"
-
-
-#: (name, low, high) of each gait option, and what an error message says is allowed
-_GAIT_OPTIONS = tuple(zip(GAIT_OPTION_NAMES, GAIT_OPTION_LOW, GAIT_OPTION_HIGH, strict=True))
-_ALLOWED = "the gait options are " + ", ".join(f"{n} {_bounds(n, *b)}" for n, *b in _GAIT_OPTIONS)
 
 
 def render_arguments(
@@ -50,25 +33,6 @@ def render_arguments(
     if render_mode is not None and render_mode not in modes:
         raise ValueError(f"{ARG} render_mode must be None or one of {modes}, got {render_mode!r}")
     return render_mode, check.integer(ARG, "width", width), check.integer(ARG, "height", height)
-
-
-class PicklesByArguments(EzPickle):
-    """Pickling by arguments (``gymnasium.utils.EzPickle``): the copy is made again from the
-    constructor's arguments (the MuJoCo objects are rebuilt), the seed generator and the spec
-    come along. Call ``PicklesByArguments.__init__(self, **arguments)`` in ``__init__``."""
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {
-            **EzPickle.__getstate__(self),
-            "spec": self.spec,
-            "np_random": self._np_random,
-            "np_random_seed": self._np_random_seed,
-        }
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        EzPickle.__setstate__(self, state)
-        self.spec = state["spec"]
-        self._np_random, self._np_random_seed = state["np_random"], state["np_random_seed"]
 
 
 @dataclass(frozen=True)
@@ -149,22 +113,12 @@ class EnvArguments:
 
     def draw_config(self, rng: np.random.Generator) -> SimConfig:
         """This episode's SimConfig: the base one, or a domain-randomized draw from ``rng``
-        (:func:`draw_randomization`)."""
-        cfg, draw = self.config, draw_randomization(rng, self.course, **self.randomization())
-        if draw.friction is not None:
-            cfg = replace(cfg, contact=replace(cfg.contact, friction=draw.friction))
-        if draw.trunk_mass_scale is not None:
-            cfg = replace(cfg, trunk_mass_scale=draw.trunk_mass_scale)
-        if self.slope_jitter_deg > 0:
-            segs = [
-                (s.length_m, angle)
-                for s, angle in zip(self.course.segments, draw.slope_angles_deg, strict=True)
-            ]
-            cfg = replace(cfg, course=Course(segs, name=f"{self.course.name}+jitter"))
-        return cfg
+        (:func:`hunter_env.randomization.episode_config`)."""
+        return episode_config(self.config, self.course, rng, **self.randomization())
 
     def randomization(self) -> dict[str, Any]:
-        """The domain-randomization arguments, as :func:`draw_randomization` takes them."""
+        """The domain-randomization arguments, as
+        :func:`hunter_env.randomization.draw_randomization` takes them."""
         return {
             "friction_range": self.friction_range,
             "trunk_mass_scale_range": self.trunk_mass_scale_range,
@@ -174,105 +128,5 @@ class EnvArguments:
     def control_steps(self, period_s: float) -> int:
         """Control steps per env step: ``cycles_per_step`` gait periods of ``period_s`` (a whole
         number of control periods: the default's is checked by :meth:`parse`, an option's
-        rounded by :meth:`episode_gait`)."""
+        rounded by :func:`hunter_env.reset_options.episode_gait`)."""
         return self.cycles_per_step * clock.steps_in(period_s, float(self.config.control_dt))
-
-    def episode_gait(self, options: Any) -> GaitParams:
-        """The episode's base gait from ``reset``'s ``options``: the env's (``self.gait``) for
-        None or without a "gait" key, else with the GaitParams fields of ``options["gait"]`` set
-        (:data:`~hunter_env.names.GAIT_OPTION_NAMES`, each a finite number within its bounds;
-        the period then rounded by :func:`hunter_env.clock.whole_period`). ValueError naming the
-        key and what is allowed otherwise."""
-        if options is None:
-            return self.gait
-        if not isinstance(options, Mapping):
-            raise ValueError(
-                f"HunterEnv reset options must be None or a mapping with the key(s) "
-                f"{list(OPTION_KEYS)}, got {type(options).__name__} {options!r}"
-            )
-        unknown = sorted(map(repr, set(options) - set(OPTION_KEYS)))
-        if unknown:
-            raise ValueError(
-                f"HunterEnv reset options: unknown key(s) {', '.join(unknown)}; "
-                f"the keys are {list(OPTION_KEYS)}"
-            )
-        gait = options.get("gait")
-        if gait is None:
-            return self.gait
-        if not isinstance(gait, Mapping):
-            raise ValueError(
-                f"{OPTION} gait must be a mapping {{name: number}}; {_ALLOWED}; "
-                f"got {type(gait).__name__} {gait!r}"
-            )
-        unknown = sorted(map(repr, set(gait) - set(GAIT_OPTION_NAMES)))
-        if unknown:
-            raise ValueError(f"{OPTION} gait: unknown key(s) {', '.join(unknown)}; {_ALLOWED}")
-        values = {}
-        for name, low, high in _GAIT_OPTIONS:
-            if name in gait:
-                try:
-                    values[name] = check.number(
-                        OPTION, f"gait.{name}", gait[name], low, maximum=high, unit=_unit(name)
-                    )
-                except ValueError as err:
-                    raise ValueError(f"{err}; {_ALLOWED}") from None
-        if "period_s" in values:
-            values["period_s"] = clock.whole_period(
-                values["period_s"], float(self.config.control_dt)
-            )
-        return replace(self.gait, **values)
-
-
-@dataclass(frozen=True)
-class RandomizationDraw:
-    """One reset's domain-randomization draw; None where that randomization is off."""
-
-    friction: float | None
-    trunk_mass_scale: float | None
-    #: every segment's angle as the episode runs it (deg; the course's own without jitter)
-    slope_angles_deg: tuple[float, ...]
-
-    @property
-    def first_slope_deg(self) -> float | None:
-        """The first sloped (non-zero-angle) segment's angle (deg); None on a flat course."""
-        return next((a for a in self.slope_angles_deg if a), None)
-
-
-def draw_randomization(
-    rng: np.random.Generator,
-    course: Course,
-    friction_range: tuple[float, float] | None = None,
-    trunk_mass_scale_range: tuple[float, float] | None = None,
-    slope_jitter_deg: float = 0.0,
-) -> RandomizationDraw:
-    """The reset's draws from ``rng``, in this order: friction, then the trunk-mass scale, then
-    each sloped segment's angle (uniform in the ranges, +-``slope_jitter_deg``)."""
-    friction = float(rng.uniform(*friction_range)) if friction_range else None
-    scale = float(rng.uniform(*trunk_mass_scale_range)) if trunk_mass_scale_range else None
-    j = slope_jitter_deg
-    angles = tuple(
-        (s.angle_deg + float(rng.uniform(-j, j)) if s.angle_deg else 0.0) if j > 0 else s.angle_deg
-        for s in course.segments
-    )
-    return RandomizationDraw(friction, scale, angles)
-
-
-def randomization_draw(
-    seed: int,
-    course: str | Sequence | Course = "slope1",
-    *,
-    friction_range: tuple[float, float] | None = None,
-    trunk_mass_scale_range: tuple[float, float] | None = None,
-    slope_jitter_deg: float = 0.0,
-) -> RandomizationDraw:
-    """What ``HunterEnv(course, friction_range=..., ...)`` draws at ``reset(seed=seed)``, without
-    building anything (the env's ``np_random`` is Gymnasium's ``seeding.np_random(seed)``; the
-    draws are the first it makes). A tuner chooses its scenarios by these (evolve/scenarios.py)."""
-    rng, _ = seeding.np_random(int(seed))
-    return draw_randomization(
-        rng,
-        Course.from_spec(course),
-        tuple(friction_range) if friction_range else None,
-        tuple(trunk_mass_scale_range) if trunk_mass_scale_range else None,
-        float(slope_jitter_deg),
-    )

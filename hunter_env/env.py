@@ -2,7 +2,8 @@
 
 The manual is :class:`HunterEnv`'s docstring; recipes: docs/env.md "The Gymnasium environments".
 dm_control's layout: the simulation (``simulation.py``), the task (``task.py``), the observation
-(``observation.py``), the arguments and pickling (``arguments.py``), here the Gymnasium plumbing.
+(``observation.py``), the arguments (``arguments.py``, ``reset_options.py``, ``randomization.py``,
+``pickling.py``), here the Gymnasium plumbing.
 """
 
 from __future__ import annotations
@@ -23,12 +24,7 @@ from hunter_env.actions import (
     gait_of,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
-from hunter_env.arguments import (
-    EnvArguments,
-    PicklesByArguments,
-    randomization_draw,
-    render_arguments,
-)
+from hunter_env.arguments import EnvArguments, render_arguments
 from hunter_env.control.gait import GaitParams
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams
 from hunter_env.names import (
@@ -38,7 +34,10 @@ from hunter_env.names import (
     ActionContract,
 )
 from hunter_env.observation import observation_bounds, observe
+from hunter_env.pickling import PicklesByArguments
+from hunter_env.randomization import randomization_draw
 from hunter_env.render import FrameRenderer, HumanViewer
+from hunter_env.reset_options import episode_gait
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
 from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
@@ -241,7 +240,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
 
     #: what ``reset(seed=seed)`` draws for the domain randomization, building nothing
-    #: (:func:`hunter_env.arguments.randomization_draw`): a tuner chooses its scenarios by it
+    #: (:func:`hunter_env.randomization.randomization_draw`): a tuner chooses its scenarios by it
     randomization_draw = staticmethod(randomization_draw)
 
     @classmethod
@@ -348,7 +347,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        gait = self._args.episode_gait(options)  # checked before the seed is used
+        # checked before the seed is used
+        gait = episode_gait(self._args.gait, options, float(self._args.config.control_dt))
         super().reset(seed=seed)
         self._set_gait(gait)
         config = self._args.draw_config(self.np_random)

@@ -9,9 +9,9 @@
 - ``ratio``: env_steps_per_s / raw_steps_per_s;
 - ``realtime_factor``: simulated seconds per wall second in the env;
 - ``evals_per_s_1``, ``evals_per_s_2``: full-episode fitness evaluations per second through the
-  evolve evaluation path (:func:`evolve.evaluation.backends.evaluate_genes`, the GA's) with 1 and 2
-  workers, on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed seed),
-  worker start-up excluded; ``speedup`` between them;
+  evolve evaluation path (:func:`evolve.evaluation.batch.evaluate_genes`: the GA's fitness) with 1
+  and 2 workers, on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed
+  seed), worker start-up excluded; ``speedup`` between them;
 - ``yaw_run_projected_s``: 30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up;
 - ``limit_steps_per_s``: the physical limit of the env's workload: its default-gait episode
   replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the
@@ -55,7 +55,7 @@ from evolve.commands.tables import format_table
 from evolve.config.bundled import directory as configs_directory
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_config
-from evolve.evaluation.backends import evaluate_genes
+from evolve.evaluation.batch import evaluate_genes
 from evolve.evaluation.fitness import EvalSpec
 from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
 from evolve.records.provenance import versions

@@ -26,8 +26,8 @@ Adding an engine: subclass :class:`Backend`, implement ``_start``, ``map`` and `
 :data:`BACKENDS` (its name and optional packages in :mod:`evolve.config.engines`), its options in
 :func:`backend_for`.
 
-:func:`evaluate_genes` is the reusable evaluation path (the GA, ``evolve bench``): a list of
-genomes, N workers -> results and timings.
+A list of genomes evaluated on N workers with timings (``evolve bench``) is
+:mod:`evolve.evaluation.batch`.
 """
 
 from __future__ import annotations
@@ -37,14 +37,12 @@ import logging
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
-from functools import partial
+from collections.abc import Callable, Iterable
 from typing import Any, ClassVar
 
 from evolve.config.engines import missing_requirement
-from evolve.evaluation import fitness, workers
-from evolve.evaluation.fitness import EvalResult, EvalSpec
+from evolve.evaluation import workers
+from evolve.evaluation.fitness import EvalSpec
 from evolve.evaluation.pool import Batch, EvalClock, Event, Loss, WorkerPool, seconds
 
 log = logging.getLogger("evolve")
@@ -293,69 +291,3 @@ def backend_for(config, spec: EvalSpec) -> Backend:
     }.get(config.backend, {})
     options["eval_timeout_s"] = config.eval_timeout_s
     return make_backend(config.backend, spec, config.workers, **options)
-
-
-# -- the reusable evaluation path -----------------------------------------------------------------
-@dataclass(frozen=True)
-class EvalBatch:
-    """Results of a batch, in input order, and its timings."""
-
-    results: list[EvalResult]
-    #: wall seconds of the map call (the workers already running)
-    wall_s: float
-    #: wall seconds to start the workers and build their envs (0 if given a running backend)
-    startup_s: float
-
-    @property
-    def evals_per_s(self) -> float:
-        return len(self.results) / self.wall_s if self.wall_s > 0 else float("inf")
-
-    @property
-    def fitnesses(self) -> list[float]:
-        return [r.fitness for r in self.results]
-
-
-def evaluate_batch(
-    backend: Backend, spec: EvalSpec, genes_list: Sequence[Sequence[float]]
-) -> EvalBatch:
-    """Evaluate genomes on a running backend; lost individuals get the failure fitness."""
-    start = time.perf_counter()
-    results = backend.map(
-        partial(fitness.evaluate, spec),
-        [list(g) for g in genes_list],
-        on_lost=partial(fitness.lost_result, spec),
-    )
-    return EvalBatch(results, time.perf_counter() - start, 0.0)
-
-
-def evaluate_genes(
-    spec: EvalSpec,
-    genes_list: Sequence[Sequence[float]],
-    workers: int = 2,
-    backend: str = "process",
-    **options: Any,
-) -> EvalBatch:
-    """Start ``workers`` workers, wait until each has built its env, evaluate, stop them."""
-    start = time.perf_counter()
-    with make_backend(backend, spec, workers, **options) as engine:
-        warm_up(engine)
-        startup = time.perf_counter() - start
-        batch = evaluate_batch(engine, spec, genes_list)
-    return EvalBatch(batch.results, batch.wall_s, startup)
-
-
-def warm_up(backend: Backend, timeout_s: float = 120.0) -> set[int]:
-    """Have every worker start and build its env; returns the worker pids seen."""
-    seen: set[int] = set()
-    deadline = time.monotonic() + timeout_s
-    while len(seen) < backend.workers and time.monotonic() < deadline:
-        replies = backend.map(partial(_hold_and_report, backend.spec), range(backend.workers))
-        seen.update(pid for pid, _ in replies)
-    return seen
-
-
-def _hold_and_report(spec: EvalSpec | None, _: int, hold_s: float = 0.05) -> tuple[int, int]:
-    # each call holds its worker briefly, so that a batch of N calls reaches N workers
-    status = workers.worker_status(spec)
-    time.sleep(hold_s)
-    return status

@@ -14,12 +14,8 @@ from evolve_testutil import process_worker_pids, reference, run_with_timeout, sp
 
 from evolve.config.engines import ENGINES
 from evolve.evaluation import backends, fitness
-from evolve.evaluation.backends import (
-    ProcessBackend,
-    WorkerCrashError,
-    evaluate_batch,
-    evaluate_genes,
-)
+from evolve.evaluation.backends import ProcessBackend, WorkerCrashError
+from evolve.evaluation.batch import evaluate_batch, evaluate_genes, warm_up
 
 GENOMES = [
     [0.065 + 0.0015 * i, 0.03 + 0.002 * i, 0.44 + 0.0007 * i, 0.11 + 0.002 * i] for i in range(12)
@@ -42,7 +38,7 @@ def test_a_worker_killed_mid_map_is_replaced_and_nothing_is_lost():
     spec = spec_for(step_sleep_s=0.1)  # 0.2 s per evaluation, 12 of them on 2 workers
     expected = reference(spec, GENOMES)
     with ProcessBackend(spec, workers=2) as backend:
-        backends.warm_up(backend)
+        warm_up(backend)
         victim = process_worker_pids(backend)[0]
         killer = threading.Timer(0.3, os.kill, (victim, signal.SIGKILL))
         killer.start()
@@ -147,7 +143,7 @@ def test_three_worker_deaths_lose_no_evaluation_that_was_waiting_or_elsewhere():
             kill_busy_worker(backend, killed)
 
     with ProcessBackend(spec, workers=2) as backend:
-        backends.warm_up(backend)
+        warm_up(backend)
         thread = threading.Thread(target=killer)
         thread.start()
         batch = run_with_timeout(partial(evaluate_batch, backend, spec, genomes), 60)

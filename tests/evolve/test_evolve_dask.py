@@ -38,7 +38,8 @@ from evolve.config.engines import missing_requirement
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_config, validate_config
 from evolve.evaluation import backends, fitness, workers
-from evolve.evaluation.backends import BackendStartError, ProcessBackend, evaluate_batch
+from evolve.evaluation.backends import BackendStartError, ProcessBackend
+from evolve.evaluation.batch import evaluate_batch
 from evolve.evaluation.fitness import EvalSpec
 from evolve.ga import run
 from evolve.ga.checkpoint import list_checkpoints, load_checkpoint

@@ -39,7 +39,8 @@ from evolve.commands.summary import summary
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_config, validate_config
 from evolve.evaluation import backends, pool
-from evolve.evaluation.backends import ProcessBackend, evaluate_batch
+from evolve.evaluation.backends import ProcessBackend
+from evolve.evaluation.batch import evaluate_batch, warm_up
 from evolve.evaluation.fitness import run_episode
 from evolve.evaluation.pool import EvalClock
 from evolve.ga import checkpoint
@@ -120,7 +121,7 @@ def test_a_stopped_worker_is_killed_at_the_timeout_and_its_evaluation_run_again(
     caplog.set_level(logging.WARNING, logger="evolve")
     try:
         with ProcessBackend(spec, workers=2, eval_timeout_s=1.5) as backend:
-            backends.warm_up(backend)
+            warm_up(backend)
             thread = threading.Thread(target=stop_one, args=(backend,))
             thread.start()
             start = time.monotonic()
