@@ -51,7 +51,7 @@ from evolve.evaluation.scenarios import (
     outcome,
 )
 from evolve.evaluation.workers import env_key
-from evolve.ga import outputs
+from evolve.ga.best import read_best as read_best_file
 from evolve.ga.outputs import BEST_FILE
 from evolve.ga.progress import format_duration
 from evolve.records.atomicio import atomic_write, jsonable, write_json
@@ -131,8 +131,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 # -- inputs ----------------------------------------------------------------------------------------
 def read_best(path: Path) -> dict:
     """best.json (of a run directory, or the file), or ConfigError naming the file and what is
-    wrong with it (:func:`evolve.ga.outputs.read_best`)."""
-    best, folder = outputs.read_best(path, "evaluate")
+    wrong with it (:func:`evolve.ga.best.read_best`)."""
+    best, folder = read_best_file(path, "evaluate")
     file = folder / BEST_FILE if Path(path).is_dir() else Path(path)
     action = {str(k): float(v) for k, v in best["action"].items()}
     return {**best, "file": str(file), "env_id": best["env"]["id"], "action": action}

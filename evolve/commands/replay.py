@@ -23,7 +23,7 @@ from evolve.commands.plots import plot_body_angles, plot_foot_trajectory
 from evolve.config.envs import make_env
 from evolve.evaluation.fitness import EvalResult, recorded_gait, run_episode
 from evolve.evaluation.scenarios import Scenario, make_scenarios
-from evolve.ga.outputs import read_best
+from evolve.ga.best import read_best
 
 
 @dataclass
@@ -83,7 +83,7 @@ class ReplayOutcome:
 
 def load_best(path: Path) -> tuple[dict, Path]:
     """best.json (a run directory or the file itself) -> (data, directory for the plots);
-    ConfigError naming the file and what is wrong (:func:`evolve.ga.outputs.read_best`)."""
+    ConfigError naming the file and what is wrong (:func:`evolve.ga.best.read_best`)."""
     return read_best(path, "replay")
 
 

@@ -37,8 +37,9 @@ from evolve.ga.checkpoint import (
     prepare_resume,
     remove_interrupted_writes,
 )
-from evolve.ga.outputs import (
-    FITNESS_FIGURE,
+from evolve.ga.outputs import FITNESS_FIGURE
+from evolve.ga.progress import print_progress
+from evolve.ga.run_dir import (
     LOCK_FILE,
     check_unlocked,
     first_missing,
@@ -47,7 +48,6 @@ from evolve.ga.outputs import (
     run_lock,
     run_log,
 )
-from evolve.ga.progress import print_progress
 from evolve.records.provenance import differences, result_versions
 
 

@@ -14,7 +14,8 @@ from evolve.config.errors import ConfigError
 from evolve.config.schema import RUN_CONFIG_FILE
 from evolve.config.yamlio import read_config_file
 from evolve.evaluation.scenarios import outcome_counts
-from evolve.ga.outputs import BEST_FILE, LOGBOOK_FILE, BestSummary, read_best
+from evolve.ga.best import BestSummary, read_best
+from evolve.ga.outputs import BEST_FILE, LOGBOOK_FILE
 
 #: the logbook's column that every row fills with a number
 _NUMERIC = ("gen",)

@@ -5,8 +5,10 @@
 - ``checkpoint``: the GA state after a generation, saved, listed, loaded; the resume check
 - ``checkpoint_format``: the checkpoint file: the GA state as JSON data, version, checksum; the
   strict reader that rebuilds the DEAP individuals
-- ``outputs``: the run directory: config.yaml, versions.json, logbook.csv, hall_of_fame.json,
-  best.json (and its one reader), run.log; the run directory's lock
+- ``outputs``: the files a run writes after each generation: config.yaml, versions.json,
+  logbook.csv, hall_of_fame.json, best.json
+- ``best``: best.json read back, checked (the one reader)
+- ``run_dir``: the run directory made, locked (one process per run), logged to (run.log)
 - ``progress``: the one-line progress report of a generation; printing that a closed stdout
   never stops
 """

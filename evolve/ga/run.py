@@ -38,8 +38,9 @@ from evolve.evaluation.fitness import EvalResult, EvalSpec
 from evolve.evaluation.scenarios import outcome_counts
 from evolve.ga import toolbox
 from evolve.ga.checkpoint import GAState, Resume, save_checkpoint
-from evolve.ga.outputs import logbook_header, run_log, write_outputs, write_run_files
+from evolve.ga.outputs import logbook_header, write_outputs, write_run_files
 from evolve.ga.progress import print_progress, progress_line
+from evolve.ga.run_dir import run_log
 from evolve.records.provenance import result_versions
 
 log = logging.getLogger("evolve")

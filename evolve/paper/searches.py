@@ -15,7 +15,8 @@ from evolve.commands.summary import read_logbook
 from evolve.config.bundled import directory as configs_directory
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_config
-from evolve.ga.outputs import BEST_FILE, FITNESS_FIGURE, LOGBOOK_FILE, read_best
+from evolve.ga.best import read_best
+from evolve.ga.outputs import BEST_FILE, FITNESS_FIGURE, LOGBOOK_FILE
 from evolve.ga.run import start
 from evolve.paper.facts import (
     K_SWEEP_N_PER_M,
