@@ -2,7 +2,8 @@
 
 The manual is :class:`HunterEnv`'s docstring; recipes: docs/env.md "The Gymnasium environments".
 dm_control's layout: the simulation (``simulation.py``), the task (``task.py``), the observation
-(``observation.py``), the arguments and pickling (``arguments.py``), here the Gymnasium plumbing.
+(``observation.py``), the arguments (``arguments.py``, ``reset_options.py``, ``randomization.py``,
+``pickling.py``), here the Gymnasium plumbing.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from hunter_env.actions import (
     gait_of,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
-from hunter_env.arguments import EnvArguments, PicklesByArguments, render_arguments
+from hunter_env.arguments import EnvArguments, render_arguments
 from hunter_env.control.gait import GaitParams
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams
 from hunter_env.names import (
@@ -33,10 +34,13 @@ from hunter_env.names import (
     ActionContract,
 )
 from hunter_env.observation import observation_bounds, observe
+from hunter_env.pickling import PicklesByArguments
+from hunter_env.randomization import randomization_draw
 from hunter_env.render import FrameRenderer, HumanViewer
+from hunter_env.reset_options import episode_gait
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task import FELL, FINISHED, UNSTABLE, TrotTask
+from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
 
 _CONTACT, _SCORE = ContactParams(), ScoreParams()
 
@@ -179,8 +183,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``control_dt``           | 0.01      | controller period (s); a multiple of physics_dt     |
     | ``cycles_per_step``      | 1         | gait cycles per env step                            |
     | ``w1``, ``w2``, ``w3``   | 1.0       | weights of P, R, Y in S_theta (per degree)          |
-    | ``alpha1``               | 0.001     | S_vmin gain (m/s)                                   |
-    | ``alpha2``               | 0.5       | S_vmax gain (s/m)                                   |
+    | ``alpha1``               | 0.003     | S_vmin gain (m/s)                                   |
+    | ``alpha2``               | 0.15      | S_vmax gain (s/m)                                   |
     | ``v_floor``              | 0.01      | floor on abs(V1) (m/s)                              |
     | ``score_reading``        | "monotone" | "monotone" or "paper": P, R, Y, V1, V2 (Rewards)   |
     | ``reset_noise_scale``    | 0.0       | +-uniform noise on joint qpos (rad), qvel (rad/s)   |
@@ -224,9 +228,20 @@ class HunterEnv(gym.Env, PicklesByArguments):
     Pickling or deep-copying an env gives a freshly made env with the same arguments, seed
     generator and spec (``gymnasium.utils.EzPickle``: the MuJoCo objects are rebuilt); reset it
     before stepping.
+
+    Every default, bound and step limit above is checked against the code by
+    tests/hunter_env/test_env_manual.py (and tests/test_docs.py for the step limits).
+
+    ## Version History
+
+    - v0: the first version (HunterSlope-v0, HunterCourse-v0, HunterFlat-v0).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
+
+    #: what ``reset(seed=seed)`` draws for the domain randomization, building nothing
+    #: (:func:`hunter_env.randomization.randomization_draw`): a tuner chooses its scenarios by it
+    randomization_draw = staticmethod(randomization_draw)
 
     @classmethod
     def action_contract(cls) -> ActionContract:
@@ -282,7 +297,9 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
         # -- simulation, task and spaces ------------------------------------------------------
         self._set_gait(self._args.gait)
+        self.task = TrotTask(self._args.score)
         self._build(self._args.config)
+        self.task.initialize_episode(self.sim)
         self.action_space = action_space()  # float32; step() takes float64 unrounded
         self._obs_low, self._obs_high = observation_bounds(self.sim.model)
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float64)
@@ -298,22 +315,17 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self._gait_info = {name: float(getattr(gait, name)) for name in GAIT_OPTION_CONTRACT.names}
 
     def _build(self, config: SimConfig) -> None:
-        """A new simulation of ``config`` and its task (the task listens to it)."""
+        """A new simulation of ``config``, the task listening to it."""
         self._close_render()
         self.sim = HunterSim(config, gait_of(default_action(), self._gait))
-        self._new_task()
+        self.sim.add_listener(self.task)
         if self.render_mode == "human":
             self._viewer = HumanViewer()
             self.sim.add_listener(self._viewer)
 
-    def _new_task(self) -> None:
-        """The task on the simulation, for its gait period (the score's cycle-average window)."""
-        self.task = TrotTask.for_sim(self.sim, self._args.score)
-        self._task_period_s = self.sim.params.period_s
-        self.sim.add_listener(self.task)
-
     def _start_episode(self) -> None:
-        """Bookkeeping after ``sim.reset``: the running return and the last good read-out."""
+        """Bookkeeping after the task started the episode: the running return and the last good
+        read-out."""
         self._return = 0.0
         self._obs = np.clip(observe(self.sim), self._obs_low, self._obs_high)
         self._score_info = self.task.breakdown()
@@ -335,7 +347,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        gait = self._args.episode_gait(options)  # checked before the seed is used
+        # checked before the seed is used
+        gait = episode_gait(self._args.gait, options, float(self._args.config.control_dt))
         super().reset(seed=seed)
         self._set_gait(gait)
         config = self._args.draw_config(self.np_random)
@@ -343,11 +356,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
             self._build(config)
         else:
             self.sim.set_params(gait_of(default_action(), gait))
-            if gait.period_s != self._task_period_s:  # a new task for the new score window
-                self.sim.remove_listener(self.task)
-                self._new_task()
-        self.sim.reset(self.np_random, self.reset_noise_scale, start_x=self.task.start_x)
-        self.task.reset(self.sim)
+        self.task.initialize_episode(self.sim, self.np_random, self.reset_noise_scale)
         self._start_episode()
         if self._viewer is not None:
             self._viewer.sync(self.sim, force=True)
@@ -357,7 +366,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
         sim, task = self.sim, self.task
         sim.set_params(gait_of(clip_action(action), self._gait))
         event = sim.run(self._control_steps, task)
-        unstable, fell, success = event == UNSTABLE, event == FELL, event == FINISHED
+        unstable, fell, success = event == UNSTABLE, event == FELL, event == REACHED_END
         reward = 0.0
         if not unstable:
             obs, score = observe(sim), task.breakdown()

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hunter_env import _validate as check
+from hunter_env import clock
 
 #: the readings of an episode for Eq (4) (``ScoreParams.score_reading``), the default first
 SCORE_READINGS = ("monotone", "paper")
@@ -63,7 +64,7 @@ class ScoreParams:
     w3: float = 1.0
     #: S_vmin gain (m/s): S_vmin = 100 alpha1 / max(|V1|, v_floor). alpha1, alpha2: chosen by
     #: the weight study (``evolve reproduce --only weights``; docs/results.md "The weights of
-    #: Eq (4)"): the S_t that ranks gaits closest to their success rate (0.001, 0.5 before)
+    #: Eq (4)"): the S_t that ranks gaits closest to their success rate
     alpha1: float = 0.003
     #: S_vmax gain (s/m): S_vmax = 100 alpha2 V2
     alpha2: float = 0.15
@@ -196,7 +197,7 @@ class ScoreTracker:
         self, params: ScoreParams, period_s: float, control_dt_s: float, warmup_s: float
     ) -> None:
         self.params = params
-        self.window = max(1, round(period_s / control_dt_s))
+        self.window = clock.steps_in(period_s, control_dt_s)
         self.period_s = self.window * control_dt_s
         self.warmup_s = warmup_s
         self._ring = np.zeros(self.window)

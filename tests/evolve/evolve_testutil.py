@@ -23,8 +23,8 @@ if str(HERE) not in sys.path:
 
 import evolve_fake_env  # noqa: E402  (registers FakeHunter-v0)
 
-from evolve.config import validate_config  # noqa: E402
-from evolve.fitness import EvalSpec, evaluate  # noqa: E402
+from evolve.config.load import validate_config  # noqa: E402
+from evolve.evaluation.fitness import EvalSpec, evaluate  # noqa: E402
 
 #: a small valid config on the fake env
 FAKE_CONFIG = {
@@ -123,7 +123,8 @@ def reference(spec, genomes) -> list[float]:
 
 def process_worker_pids(backend) -> list[int]:
     """The pids of a ProcessBackend's worker processes alive now."""
-    return backend.worker_pids()
+    pool = backend._pool
+    return sorted(w.pid for w in pool.workers if w.process.is_alive()) if pool is not None else []
 
 
 def run_with_timeout(fn, timeout_s: float):

@@ -11,10 +11,11 @@ from evolve_fake_env import GAIT_QUALIFIED_ID, QUALIFIED_ID
 from evolve_testutil import REPO, fake_config, requires_real_env, run_evolve, write_config
 
 from evolve import cli
-from evolve.config import RunConfig, load_config, validate_config
-from evolve.errors import ConfigError
-from evolve.overrides import apply_overrides
-from evolve.yamlio import load_yaml
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config, validate_config
+from evolve.config.overrides import collect_overrides
+from evolve.config.schema import RunConfig
+from evolve.config.yamlio import load_yaml
 
 
 def issues_of(raw: dict, probe: bool = False) -> dict[str, str]:
@@ -177,6 +178,14 @@ def test_yaml_traps_do_not_reach_the_ga_or_the_env_as_strings(tmp_path):
 def test_duplicate_keys_are_an_error():
     with pytest.raises(ConfigError, match="duplicate key 'seed'"):
         load_yaml("seed: 1\nseed: 2\n", "x.yaml")
+
+
+def apply_overrides(raw, overrides):
+    """``raw`` with the overrides set; ConfigError listing the malformed ones."""
+    out, issues = collect_overrides(raw, overrides)
+    if issues:
+        raise ConfigError(issues, "--set")
+    return out
 
 
 def test_set_overrides_parse_values_as_yaml():

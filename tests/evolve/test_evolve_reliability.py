@@ -24,6 +24,7 @@ from evolve_testutil import (
     REPO,
     evolve_command,
     fake_config,
+    process_worker_pids,
     reference,
     requires_real_env,
     run_evolve,
@@ -33,16 +34,20 @@ from evolve_testutil import (
     write_config,
 )
 
-from evolve import backends, checkpoint, cli, pool
-from evolve.atomicio import atomic_write, new_file_mode, write_json
-from evolve.backends import ProcessBackend, evaluate_batch
-from evolve.checkpoint import list_checkpoints
-from evolve.config import load_config, validate_config
-from evolve.errors import ConfigError
-from evolve.fitness import run_episode
-from evolve.outputs import TIMING_COLUMNS, run_lock, write_run_files
-from evolve.pool import EvalClock
-from evolve.summary import summary
+from evolve import cli
+from evolve.commands.summary import summary
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config, validate_config
+from evolve.evaluation import backends, pool
+from evolve.evaluation.backends import ProcessBackend
+from evolve.evaluation.batch import evaluate_batch, warm_up
+from evolve.evaluation.fitness import run_episode
+from evolve.evaluation.pool import EvalClock
+from evolve.ga import checkpoint
+from evolve.ga.checkpoint import list_checkpoints
+from evolve.ga.outputs import TIMING_COLUMNS, write_run_files
+from evolve.ga.run_dir import run_lock
+from evolve.records.atomicio import atomic_write, new_file_mode, write_json
 from hunter_env.actions import default_action
 from hunter_env.names import ACTION_HIGH, ACTION_LOW
 
@@ -117,14 +122,14 @@ def test_a_stopped_worker_is_killed_at_the_timeout_and_its_evaluation_run_again(
     caplog.set_level(logging.WARNING, logger="evolve")
     try:
         with ProcessBackend(spec, workers=2, eval_timeout_s=1.5) as backend:
-            backends.warm_up(backend)
+            warm_up(backend)
             thread = threading.Thread(target=stop_one, args=(backend,))
             thread.start()
             start = time.monotonic()
             batch = run_with_timeout(partial(evaluate_batch, backend, spec, GENOMES), 60)
             elapsed = time.monotonic() - start
             thread.join()
-            assert stopped and stopped[0] not in backend.worker_pids()
+            assert stopped and stopped[0] not in process_worker_pids(backend)
             assert backend.restarts == 1
     finally:
         for pid in stopped:  # in case the backend did not kill it
@@ -162,7 +167,7 @@ def test_an_evaluation_that_always_hangs_is_given_up_after_3_timeouts_the_others
 def test_a_worker_that_dies_while_idle_charges_nothing():
     with ProcessBackend(None, workers=2) as backend:
         assert backend.map(nap, [0.01, 0.01]) == [0.01, 0.01]
-        os.kill(backend.worker_pids()[0], signal.SIGKILL)
+        os.kill(process_worker_pids(backend)[0], signal.SIGKILL)
         time.sleep(0.2)
         out = run_with_timeout(partial(backend.map, nap, [0.05] * 4, on_lost=lost), 30)
         assert out == [0.05] * 4 and backend.restarts == 1
@@ -191,7 +196,7 @@ def test_a_stopped_dask_worker_is_killed_through_its_nanny_and_its_evaluation_ru
                 deadline = time.monotonic() + 20
                 while not stopped and time.monotonic() < deadline:
                     with backend._running_lock:
-                        pids = [entry[2] for entry in backend._running.values()]
+                        pids = [task.pid for task in backend._running.values()]
                     if pids:
                         time.sleep(0.05)
                         os.kill(pids[0], signal.SIGSTOP)

@@ -1,0 +1,310 @@
+"""``evolve bench``: how fast the product is on this machine, measured side by side in one run.
+
+    evolve bench [--json] [--seconds S] [--evals N]
+
+- ``raw_steps_per_s``: bare ``mujoco.mj_step`` on the HUNTER model on course slope1 at the default
+  physics timestep, called from Python one step at a time, the actuators held at the home pose;
+- ``env_steps_per_s``: physics steps per second through ``HunterSlope-v0`` with every control on
+  at the default control rate, over whole episodes of the default gait;
+- ``ratio``: env_steps_per_s / raw_steps_per_s;
+- ``realtime_factor``: simulated seconds per wall second in the env;
+- ``evals_per_s_1``, ``evals_per_s_2``: full-episode fitness evaluations per second through the
+  evolve evaluation path (:func:`evolve.evaluation.batch.evaluate_genes`: the GA's fitness) with 1
+  and 2 workers, on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed
+  seed), worker start-up excluded; ``speedup`` between them;
+- ``yaw_run_projected_s``: 30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up;
+- ``limit_steps_per_s``: the physical limit of the env's workload: its default-gait episode
+  replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the
+  same contacts and solver work, :meth:`hunter_env.timing.Workload.replay_s`); ``limit_ratio``:
+  the env's physics steps per second on that episode over the limit's, the median over pairs of
+  runs (the episode through the env, then its replay);
+- ``parallel_limit``: the replay's total throughput in two processes at once over one process's;
+  ``parallel_efficiency``: ``speedup`` / parallel_limit;
+- ``scenarios_per_s_2``: randomized-scenario episodes per second with 2 workers (the robust
+  tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
+  with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
+- ``controller_us``, ``readout_us``, ``physics_us``, ``task_us``: the mean cost of one control
+  step of that episode in the closed loop, split (:meth:`hunter_env.timing.Workload.split`);
+- ``compile_s``, ``compile_warm_s``: the controller's JIT compilation in a fresh process with an
+  empty cache, and its loading from the cache in another one
+  (:func:`hunter_env.timing.compile_seconds`).
+
+The raw, env and limit measurements alternate over ``ROUNDS`` rounds and each is the median of
+its rounds (each ratio the median of its rounds' ratios), so a burst of load from elsewhere on a
+shared machine hits all of them; so do the one- and two-process replays. Figures vary between
+machines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from evolve.commands.tables import format_table
+from evolve.config.bundled import directory as configs_directory
+from evolve.config.errors import ConfigError
+from evolve.config.load import load_config
+from evolve.evaluation.batch import evaluate_genes
+from evolve.evaluation.fitness import EvalSpec
+from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
+from evolve.records.provenance import versions
+from hunter_env import timing
+from hunter_env.env import default_action
+from hunter_env.model import build_model
+
+ROUNDS = 3
+YAW_EVALUATIONS = 30 * 16
+KEYS = (
+    "raw_steps_per_s",
+    "env_steps_per_s",
+    "ratio",
+    "realtime_factor",
+    "evals_per_s_1",
+    "evals_per_s_2",
+    "speedup",
+    "yaw_run_projected_s",
+    "limit_steps_per_s",
+    "limit_ratio",
+    "parallel_limit",
+    "parallel_efficiency",
+    "scenarios_per_s_2",
+    "controller_us",
+    "readout_us",
+    "physics_us",
+    "task_us",
+    "compile_s",
+    "compile_warm_s",
+)
+#: the env of the limit, the split and the scenarios
+ENV_ID = "HunterSlope-v0"
+#: randomized scenarios per genome for scenarios_per_s_2
+SCENARIOS = 4
+#: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
+YAW_CONFIG = "yaw.yaml"
+
+
+def raw_steps_per_s(seconds: float) -> float:
+    """Bare mj_step on the slope1 model at the default timestep, actuators at the home pose."""
+    model = build_model("slope1")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(
+        model, data, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
+    )
+    step = mujoco.mj_step
+    n, start = 0, time.perf_counter()
+    while True:
+        for _ in range(1000):
+            step(model, data)
+        n += 1000
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return n / elapsed
+
+
+def env_rates(seconds: float) -> tuple[float, float]:
+    """(physics steps per wall second, simulated seconds per wall second) through
+    HunterSlope-v0, whole episodes of the default gait, every control on."""
+    env = gym.make(f"hunter_env:{ENV_ID}")
+    sim_dt = env.unwrapped.sim.model.opt.timestep
+    action = default_action()
+    sim_seconds, wall = 0.0, 0.0
+    episode = 0
+    while wall < seconds or episode == 0:
+        env.reset(seed=episode)
+        start = time.perf_counter()
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+        wall += time.perf_counter() - start
+        sim_seconds += env.unwrapped.sim.time
+        episode += 1
+    env.close()
+    return sim_seconds / sim_dt / wall, sim_seconds / wall
+
+
+def bench_genes(n: int, seed: int = 0) -> tuple[object, list[list[float]]]:
+    """The yaw config's evaluation spec and n genomes drawn uniformly in its gene bounds."""
+    config = load_config(configs_directory() / YAW_CONFIG)
+    spec = EvalSpec.from_config(config)
+    rng = np.random.default_rng(seed)
+    lows = np.array([g.low for g in config.genes.values()])
+    highs = np.array([g.high for g in config.genes.values()])
+    return spec, rng.uniform(lows, highs, size=(n, len(lows))).tolist()
+
+
+def evals_per_s(spec, genes: list[list[float]], workers: int) -> tuple[float, float]:
+    """(evaluations per second, worker start-up seconds) through the GA's evaluation path."""
+    batch = evaluate_genes(spec, genes, workers=workers)
+    failed = [r for r in batch.results if not r.ok]
+    if failed:
+        raise RuntimeError(f"{len(failed)} bench evaluations failed: {failed[0].reason}")
+    return len(genes) / batch.wall_s, batch.startup_s
+
+
+def scenarios_per_s(spec, genes: list[list[float]], workers: int) -> float:
+    """Randomized-scenario episodes per second: each genome on SCENARIOS scenarios of ENV_ID
+    with the held-out randomization, through the GA's evaluation path."""
+    scenarios = make_scenarios(
+        ENV_ID, {}, None, DEFAULT_HELD_OUT_RANDOMIZE, [None], tuning_seeds(0, SCENARIOS)
+    )
+    spec = replace(spec, env_id=ENV_ID, env_kwargs={}, max_episode_steps=None, scenarios=scenarios)
+    rate, _ = evals_per_s(spec, genes, workers)
+    return rate * SCENARIOS
+
+
+def limit_rates(workload: timing.Workload, seconds: float) -> tuple[float, list[float]]:
+    """(open-loop replay physics steps per second, the env's over it per pair): pairs of the
+    episode through the env and its replay, for at least ``seconds`` and three pairs."""
+    replays, ratios = [], []
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds or len(ratios) < 3:
+        closed = workload.closed_loop_s(check=not ratios)
+        replay = workload.replay_s(check=not ratios)
+        replays.append(replay)
+        ratios.append(replay / closed)
+    return workload.physics_steps / statistics.median(replays), ratios
+
+
+def parallel_limit(recording: timing.Recording, seconds: float) -> float:
+    """The open-loop replay in two processes at once: total throughput over one process's,
+    the median of ROUNDS alternations."""
+    ratios = []
+    for _ in range(ROUNDS):
+        one = timing.replay_rate(recording, seconds / ROUNDS)
+        two = sum(timing.parallel_replay_rates(recording, seconds / ROUNDS, processes=2))
+        ratios.append(two / one)
+    return statistics.median(ratios)
+
+
+def compile_times() -> tuple[float, float]:
+    """(cold, warm) seconds of the controller's compilation in fresh processes: an empty numba
+    cache, then the one the first filled."""
+    with tempfile.TemporaryDirectory(prefix="hunter-bench-numba-") as cache:
+        return timing.compile_seconds(cache), timing.compile_seconds(cache)
+
+
+def cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def run_bench(seconds: float = 6.0, evals: int = 16) -> dict:
+    """Every figure of the bench, measured in this process (workers for the evals)."""
+    recording = timing.record_episode(ENV_ID, seed=0, action=default_action())
+    workload = timing.Workload(recording)
+    raws, envs, factors, limits, limit_ratios, splits = [], [], [], [], [], []
+    for _ in range(ROUNDS):
+        raws.append(raw_steps_per_s(seconds / ROUNDS))
+        steps, factor = env_rates(seconds / ROUNDS)
+        envs.append(steps)
+        factors.append(factor)
+        limit, ratios = limit_rates(workload, seconds / ROUNDS)
+        limits.append(limit)
+        limit_ratios.extend(ratios)
+        splits.append(workload.split())
+    workload.close()
+    raw, env = statistics.median(raws), statistics.median(envs)
+    spec, genes = bench_genes(evals)
+    e1, _ = evals_per_s(spec, genes, workers=1)
+    e2, startup2 = evals_per_s(spec, genes, workers=2)
+    together = parallel_limit(recording, seconds)
+    scenario_genes = genes[: max(2, evals // SCENARIOS)]
+    cold, warm = compile_times()
+    return {
+        "raw_steps_per_s": raw,
+        "env_steps_per_s": env,
+        "ratio": statistics.median(e / r for e, r in zip(envs, raws, strict=True)),
+        "realtime_factor": statistics.median(factors),
+        "evals_per_s_1": e1,
+        "evals_per_s_2": e2,
+        "speedup": e2 / e1,
+        "yaw_run_projected_s": YAW_EVALUATIONS / e2 + startup2,
+        "limit_steps_per_s": statistics.median(limits),
+        "limit_ratio": statistics.median(limit_ratios),
+        "parallel_limit": together,
+        "parallel_efficiency": e2 / e1 / together,
+        "scenarios_per_s_2": scenarios_per_s(spec, scenario_genes, workers=2),
+        **{k: statistics.median(s[k] for s in splits) for k in splits[0]},
+        "compile_s": cold,
+        "compile_warm_s": warm,
+        "versions": versions(),
+        "cpu": f"{cpu_name()} ({os.cpu_count()} logical CPUs)",
+    }
+
+
+def format_result(result: dict) -> str:
+    rows = [
+        ("raw mj_step (steps/s)", f"{result['raw_steps_per_s']:,.0f}"),
+        ("env physics steps (steps/s)", f"{result['env_steps_per_s']:,.0f}"),
+        ("ratio env / raw", f"{result['ratio']:.3f}"),
+        ("real-time factor (sim s / wall s)", f"{result['realtime_factor']:.1f}"),
+        ("evaluations/s, 1 worker", f"{result['evals_per_s_1']:.3f}"),
+        ("evaluations/s, 2 workers", f"{result['evals_per_s_2']:.3f}"),
+        ("speedup 2 vs 1 worker", f"{result['speedup']:.2f}"),
+        ("configs/yaw.yaml projected (s)", f"{result['yaw_run_projected_s']:.0f}"),
+        ("limit: open-loop replay (steps/s)", f"{result['limit_steps_per_s']:,.0f}"),
+        ("limit ratio env / replay", f"{result['limit_ratio']:.3f}"),
+        ("parallel limit, replay in 2 vs 1 process", f"{result['parallel_limit']:.2f}"),
+        ("parallel efficiency speedup / limit", f"{result['parallel_efficiency']:.3f}"),
+        ("randomized scenarios/s, 2 workers", f"{result['scenarios_per_s_2']:.3f}"),
+        ("control step: controller (us)", f"{result['controller_us']:.1f}"),
+        ("control step: read-out (us)", f"{result['readout_us']:.1f}"),
+        ("control step: physics (us)", f"{result['physics_us']:.1f}"),
+        ("control step: task (us)", f"{result['task_us']:.1f}"),
+        ("JIT compile, empty cache (s)", f"{result['compile_s']:.2f}"),
+        ("JIT compile, from the cache (s)", f"{result['compile_warm_s']:.2f}"),
+    ]
+    lines = [format_table(None, rows, align="lr")]
+    lines.append(f"cpu: {result['cpu']}")
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``evolve bench``."""
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--seconds",
+        type=float,
+        default=6.0,
+        help="wall seconds for each of the raw, env, replay and two-process replay "
+        "measurements (default 6)",
+    )
+    parser.add_argument(
+        "--evals",
+        type=int,
+        default=16,
+        help="full episodes evaluated with 1 and with 2 workers (default 16, one "
+        "generation of configs/yaw.yaml); a quarter of them, 4 scenarios each, for the "
+        "randomized scenarios",
+    )
+
+
+def main(args: argparse.Namespace) -> int:
+    """Measure and print; 0 on success (bad arguments raise ConfigError)."""
+    problems = []
+    if not args.seconds > 0:
+        problems.append(f"--seconds must be > 0, got {args.seconds}")
+    if args.evals < 2:
+        problems.append(f"--evals must be >= 2 (two workers need work), got {args.evals}")
+    if problems:
+        raise ConfigError(problems, source="evolve bench")
+    result = run_bench(args.seconds, args.evals)
+    print(json.dumps(result) if args.json else format_result(result))
+    return 0

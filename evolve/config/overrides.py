@@ -1,0 +1,49 @@
+"""``--set key.path=value``: command-line overrides of a raw config, before validation."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+
+from evolve.config.errors import ConfigError, ConfigIssue
+from evolve.config.yamlio import load_yaml
+
+
+def collect_overrides(
+    raw: Mapping, overrides: Sequence[str], source: str = "--set"
+) -> tuple[dict, list[ConfigIssue]]:
+    """A copy of ``raw`` with the well-formed overrides set, and an issue for each malformed one
+    (so that they are reported together with the config's own errors).
+
+    Values are parsed as YAML 1.2 scalars/flow collections, so ``5`` is an int and ``[1, 2]`` a
+    list. Unknown keys are not rejected here; validation does that with the full path."""
+    out = json.loads(json.dumps(raw)) if raw else {}  # a deep copy of plain data
+    issues: list[ConfigIssue] = []
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        parts = key.strip().split(".")
+        if not sep or not all(parts):
+            issues.append(ConfigIssue(source, f"{item!r} is not of the form key.path=value"))
+            continue
+        try:
+            parsed = load_yaml(value, f"{source} {key}")
+        except ConfigError as exc:
+            issues.extend(ConfigIssue(f"{source} {key}", i.message) for i in exc.issues)
+            continue
+        node = out
+        for depth, part in enumerate(parts[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                issues.append(
+                    ConfigIssue(
+                        ".".join(parts[: depth + 1]),
+                        f"is a {type(child).__name__}, cannot set {key!r} in it",
+                    )
+                )
+                break
+            node = child
+        else:
+            node[parts[-1]] = parsed
+    return out, issues

@@ -1,0 +1,14 @@
+"""The genetic algorithm (imports only :mod:`evolve.evaluation` and below; no plotting).
+
+- ``run``: the generational loop (DEAP's eaSimple with elitism), a new run, a resumed one
+- ``toolbox``: DEAP's creator classes, toolbox, statistics, hall of fame
+- ``checkpoint``: the GA state after a generation, saved, listed, loaded; the resume check
+- ``checkpoint_format``: the checkpoint file: the GA state as JSON data, version, checksum; the
+  strict reader that rebuilds the DEAP individuals
+- ``outputs``: the files a run writes after each generation: config.yaml, versions.json,
+  logbook.csv, hall_of_fame.json, best.json
+- ``best``: best.json read back, checked (the one reader)
+- ``run_dir``: the run directory made, locked (one process per run), logged to (run.log)
+- ``progress``: the one-line progress report of a generation; printing that a closed stdout
+  never stops
+"""
