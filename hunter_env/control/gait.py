@@ -70,6 +70,16 @@ class GaitParams:
     #: "ground": rotate the ellipse by the estimated ground angle relative to the body (default);
     #: "pitch": rotate it by the measured pitch once a slope is recognised (Fig 7 literally)
     rotation: str = "ground"
+    #: depth of the stance (lower) half of the ellipse as a fraction of its upper half's height:
+    #: 1 is Eq (2) as printed, the stance foot h_f / 2 below the centre at mid-stance;
+    #: 0 (default) a flat stance line through the centre, what Eq (2)'s lower half becomes once the
+    #: paper's admittance sag m g / (2 K) ~ h_f / 2 is taken out with the expected load (the
+    #: reading the evidence favours: docs/paper.md "The foot trajectory (Eq 1-3)")
+    stance_depth: float = 0.0
+    #: what drives the admittance of Eq (5): "deviation", the foot force minus the expected
+    #: stance load m g / 2 (both through Eq (5)); "force", the measured foot force itself, as
+    #: Fig 8 draws it (docs/paper.md "Admittance and the expected stance load (Eq 5)")
+    admittance_input: str = "deviation"
 
     def __post_init__(self) -> None:
         positive = (
@@ -81,7 +91,14 @@ class GaitParams:
             "beta",
             "gamma",
         )
-        nonneg = ("foot_height_m", "bending_m", "transition_s", "start_ramp_s", "load_blend")
+        nonneg = (
+            "foot_height_m",
+            "bending_m",
+            "transition_s",
+            "start_ramp_s",
+            "load_blend",
+            "stance_depth",
+        )
         for name in positive + nonneg:
             check.number("gait parameter", name, getattr(self, name), strict=name in positive)
         if self.damping_n_s_per_m is not None and not self.damping_n_s_per_m > 0:
@@ -90,6 +107,10 @@ class GaitParams:
             )
         if self.rotation not in ("ground", "pitch"):
             raise ValueError(f"rotation must be 'ground' or 'pitch', got {self.rotation!r}")
+        if self.admittance_input not in ("deviation", "force"):
+            raise ValueError(
+                f"admittance_input must be 'deviation' or 'force', got {self.admittance_input!r}"
+            )
 
     @property
     def damping(self) -> float:

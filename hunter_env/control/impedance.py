@@ -145,6 +145,10 @@ class VariableImpedance:
     roll_ref_rad: float = np.deg2rad(2.0)
     kappa_step_n_per_m: float = 100.0
     levels: int = 4
+    #: Sec III.C's thrust: each side's stride l_f (1 +- gain yaw), capped at +-max_fraction
+    #: (:func:`hunter_env.control.trajectory.thrust_stride`); 0 switches it off
+    thrust_gain_per_rad: float = 4.0
+    thrust_max_fraction: float = 0.3
 
     def level(self, yaw_rad: float, roll_rad: float) -> int:
         """The state index i of Eq (10): 0 (nominal) to ``levels`` (:func:`impedance_level`)."""

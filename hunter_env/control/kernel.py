@@ -33,10 +33,11 @@ NOMINAL_SLOPE_RAD = math.radians(15.0)
     P_HAS_B_FIXED, P_BETA, P_GAMMA, P_TRANSITION, P_RAMP, P_BLEND_RAD, P_HALF_WEIGHT,
     P_ROTATE_PITCH, P_IMPEDANCE, P_POSITION, P_VARIABLE, P_RECOGNITION, P_TAN_NOMINAL,
     P_LOW_PASS, P_REF_PITCH, P_DEADBAND, P_MIN_HOLD, P_YAW_REF, P_YAW_STEP, P_ROLL_REF,
-    P_KAPPA_STEP, P_LEVELS, P_THIGH, P_SHANK, P_ABDUCTION, P_FOOT_RADIUS,
-) = range(36)  # fmt: skip
-P_HIP_X, P_FOOT_Y_HIP, P_FOOT_Y, P_SIDE, P_END, P_PHASE = range(36, 60, 4)
-N_PARAMS = 60
+    P_KAPPA_STEP, P_LEVELS, P_THIGH, P_SHANK, P_ABDUCTION, P_FOOT_RADIUS, P_STANCE_DEPTH,
+    P_THRUST_GAIN, P_THRUST_MAX,
+) = range(39)  # fmt: skip
+P_HIP_X, P_FOOT_Y_HIP, P_FOOT_Y, P_SIDE, P_END, P_PHASE = range(39, 63, 4)
+N_PARAMS = 63
 
 # -- state: the clock, the centre movement p(t), the recognizer, the admittance, scratch -------
 S_TIME, S_P_FROM, S_P_TO, S_P_START = range(4)
@@ -75,7 +76,10 @@ def pack_gait(out, params, robot_mass_kg: float) -> None:
     out[P_TRANSITION] = params.transition_s
     out[P_RAMP] = params.start_ramp_s
     out[P_BLEND_RAD] = math.pi * params.load_blend
-    out[P_HALF_WEIGHT] = 0.5 * robot_mass_kg * GRAVITY
+    # "force": Eq (5) on the measured force alone, so no expected load is removed
+    deviation = params.admittance_input == "deviation"
+    out[P_HALF_WEIGHT] = 0.5 * robot_mass_kg * GRAVITY if deviation else 0.0
+    out[P_STANCE_DEPTH] = params.stance_depth
     out[P_ROTATE_PITCH] = params.rotation == "pitch"
 
 
@@ -96,6 +100,8 @@ def pack_fixed(out, switches, geometry, variable, recognizer, phase) -> None:
         P_ROLL_REF: variable.roll_ref_rad,
         P_KAPPA_STEP: variable.kappa_step_n_per_m,
         P_LEVELS: variable.levels,
+        P_THRUST_GAIN: variable.thrust_gain_per_rad,
+        P_THRUST_MAX: variable.thrust_max_fraction,
         P_THIGH: geometry.thigh_m,
         P_SHANK: geometry.shank_m,
         P_ABDUCTION: geometry.abduction_offset_m,
@@ -201,20 +207,26 @@ def control_step(prm, state, report, roll, pitch, yaw, force, q):
     else:
         rot = slope[sl.PITCH_FILTERED] if target != 0.0 else 0.0
 
-    # 3. per leg: ellipse (Eq 1-2) with heights (Eq 7-8), rotation (Eq 3), expected load
+    # 3. per leg: ellipse (Eq 1-2) with heights (Eq 7-8), rotation (Eq 3), expected load; the
+    # yaw control's thrust (Sec III.C) lengthens one side's stride
+    yaw_control = prm[P_IMPEDANCE] != 0.0 and prm[P_VARIABLE] != 0.0
+    thrust_gain = prm[P_THRUST_GAIN] if yaw_control else 0.0
     ramp = min(1.0, t / prm[P_RAMP]) if prm[P_RAMP] > 0 else 1.0
     stride = prm[P_STRIDE] * ramp
     h_nominal = prm[P_HEIGHT] * ramp
     h_up, h_low = tr.compensated_heights(prm[P_HEIGHT], abs(p_now), prm[P_BETA])
-    h_up, h_low = h_up * ramp, h_low * ramp
+    # the stance half's depth (GaitParams.stance_depth: 0 a flat stance line, 1 Eq (2) as printed)
+    h_up, h_low = h_up * ramp, h_low * ramp * prm[P_STANCE_DEPTH]
+    h_stance = h_nominal * prm[P_STANCE_DEPTH]
     base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
     for i in range(4):
         theta = base + phase[i]
         if end[i] * p_now > 0.0:  # a bending leg carries the compensated heights
             ez = tr.ellipse_z(theta, h_up, h_low)
         else:
-            ez = tr.ellipse_z(theta, h_nominal)
-        ex, ez = tr.rotate_trajectory(tr.ellipse_x(theta, stride), ez, rot)
+            ez = tr.ellipse_z(theta, h_nominal, h_stance)
+        stride_i = tr.thrust_stride(stride, yaw, side[i], thrust_gain, prm[P_THRUST_MAX])
+        ex, ez = tr.rotate_trajectory(tr.ellipse_x(theta, stride_i), ez, rot)
         report[R_FEET_X + i] = cx[i] + ex
         report[R_FEET_Z + i] = cz[i] + ez
         loads[i] = expected_load(theta, prm[P_BLEND_RAD], prm[P_HALF_WEIGHT])

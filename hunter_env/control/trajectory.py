@@ -39,6 +39,17 @@ def ellipse_x(theta, stride_m, center_m=0.0):
 
 
 @jit
+def thrust_stride(stride_m, yaw_rad, side, gain_per_rad, max_fraction):
+    """Sec III.C's yaw control by thrust, on the stride: a leg on ``side`` (+1 left, -1 right)
+    strides l_f (1 + side u), u = clip(gain yaw, +-max_fraction). Yaw > 0 (nose left) lengthens
+    the left legs' stride and shortens the right legs': the left feet push the trunk forward
+    faster, which turns the nose right at every control rate (the stride is kinematic; it does
+    not pass through the foot force). Continuous in t, as the yaw is."""
+    u = fm.clip(gain_per_rad * yaw_rad, -max_fraction, max_fraction)
+    return stride_m * (1.0 + side * u)
+
+
+@jit
 def ellipse_z(theta, height_upper_m, height_lower_m=None):
     """Eq (2) with Eq (7)-(8)'s split heights: z(t) = h / 2 cos(theta).
 

@@ -33,10 +33,15 @@ def nominal_feet(t, prm=None):
     theta = 2 * math.pi * t / prm.period_s + TROT_PHASE
     x = GEOM.hips[:, 0] + 0.5 * prm.stride_m * ramp * np.sin(theta)
     y = LEG_SIDE * (GEOM.hip_y_m + GEOM.abduction_offset_m)
-    z = -(prm.initial_position_m - GEOM.foot_radius_m) + 0.5 * prm.foot_height_m * ramp * np.cos(
-        theta
-    )
+    z = -(prm.initial_position_m - GEOM.foot_radius_m) + ellipse_z(theta, prm, ramp)
     return np.stack([x, y, z], axis=1)
+
+
+def ellipse_z(theta, prm, ramp=1.0):
+    """Eq (2) with the stance half scaled by ``stance_depth`` (0: a flat stance line)."""
+    cos_t = np.cos(theta)
+    depth = np.where(cos_t >= 0.0, 1.0, prm.stance_depth)
+    return 0.5 * prm.foot_height_m * ramp * depth * cos_t
 
 
 def run(ctrl, seconds, force=None, yaw=0.0, roll=0.0, pitch=0.0, dt=DT):
@@ -62,6 +67,8 @@ def test_defaults_are_the_paper_values_with_the_documented_deviations():
     prm = GaitParams()
     assert (prm.stride_m, prm.mass_kg, prm.stiffness_n_per_m) == (0.082, 18.0, 3000.0)
     assert (prm.period_s, prm.foot_height_m) == (0.8, 0.030)  # deviations (docstring)
+    # a flat stance line (the lower half less the paper admittance's sag), Eq (5) on the deviation
+    assert (prm.stance_depth, prm.admittance_input) == (0.0, "deviation")
     assert prm.damping == pytest.approx(2 * math.sqrt(18.0 * 3000.0), rel=1e-15)
     assert GaitParams(damping_n_s_per_m=300.0).damping == 300.0
     assert prm.no_slip_speed_m_s == pytest.approx(2 * 0.082 / 0.8, rel=1e-15)
@@ -84,6 +91,8 @@ def test_defaults_are_the_paper_values_with_the_documented_deviations():
         ({"gamma": math.inf}, "gamma"),
         ({"damping_n_s_per_m": 0.0}, "damping_n_s_per_m"),
         ({"rotation": "body"}, "rotation"),
+        ({"stance_depth": -0.1}, "stance_depth"),
+        ({"admittance_input": "raw"}, "admittance_input"),
     ],
 )
 def test_gait_params_reject_bad_values(bad, name):
@@ -107,7 +116,8 @@ def test_ten_periods_without_forces_follow_the_ellipse_through_ik():
     last = ts >= 9 * 0.8 - 1e-9
     path = leg_fk_path(qs[last])
     np.testing.assert_allclose(np.ptp(path[:, :, 0], axis=0), 0.082, atol=1e-9)
-    np.testing.assert_allclose(np.ptp(path[:, :, 2], axis=0), 0.030, atol=1e-9)
+    depth = ctrl.params.stance_depth
+    np.testing.assert_allclose(np.ptp(path[:, :, 2], axis=0), 0.015 * (1 + depth), atol=1e-9)
 
 
 def leg_fk_path(qs):
@@ -287,9 +297,7 @@ def test_eq3_rotation_modes(mode):
     # the last foot targets are the nominal ellipse rotated by that angle about its centre
     t = ts[-1]
     theta = 2 * math.pi * t / prm.period_s + TROT_PHASE
-    ex, ez = tr.rotate_trajectory(
-        0.5 * prm.stride_m * np.sin(theta), 0.5 * prm.foot_height_m * np.cos(theta), rot
-    )
+    ex, ez = tr.rotate_trajectory(0.5 * prm.stride_m * np.sin(theta), ellipse_z(theta, prm), rot)
     np.testing.assert_allclose(feet[-1][:, 0], GEOM.hips[:, 0] + ex, atol=1e-15)
     np.testing.assert_allclose(
         feet[-1][:, 2], -(prm.initial_position_m - GEOM.foot_radius_m) + ez, atol=1e-15
@@ -363,3 +371,29 @@ def test_reset_restores_the_start():
     ctrl.reset()
     assert ctrl.time_s == 0.0 and ctrl.state.p_m == 0.0
     np.testing.assert_array_equal(np.asarray(ctrl.step(DT, 0.0, 0.0, 0.0, np.zeros(4))), first)
+
+
+# -- the stance half and the admittance's input (docs/paper.md) --------------------------------
+@pytest.mark.parametrize("depth", [0.0, 0.5, 1.0])
+def test_stance_depth_scales_the_lower_half_only(depth):
+    # 1 is Eq (2) as printed (h_f / 2 below the centre at mid-stance), 0 a flat stance line
+    prm = GaitParams(foot_height_m=0.08, stance_depth=depth)
+    ctrl = TrotController(params=prm, switches=OFF)
+    ts, _, feet, _ = run(ctrl, 10 * prm.period_s)
+    z = feet[ts >= 2.0][:, :, 2] + (prm.initial_position_m - GEOM.foot_radius_m)
+    np.testing.assert_allclose(z.max(axis=0), 0.04, atol=1e-12)
+    np.testing.assert_allclose(z.min(axis=0), -0.04 * depth, atol=1e-12)
+    for t, foot in zip(ts, feet, strict=True):
+        np.testing.assert_allclose(foot, nominal_feet(t, prm), atol=1e-15)
+
+
+def test_the_force_input_is_eq5_on_the_measured_force_alone():
+    # "force" (Fig 8 literally): no expected load is removed, so without forces the offsets
+    # stay 0 and a held force f sags the foot by f / K
+    prm = GaitParams(admittance_input="force")
+    ctrl = TrotController(params=prm, switches=ControlSwitches(slope_recognition=False))
+    assert ctrl.expected_load(math.pi) == 0.0
+    _, _, _, deltas = run(ctrl, 4.0)
+    np.testing.assert_array_equal(deltas, 0.0)
+    _, _, _, deltas = run(ctrl, 4.0, force=lambda c, t: np.full(4, 117.72))
+    np.testing.assert_allclose(deltas[-1], 117.72 / 3000.0, rtol=1e-6)

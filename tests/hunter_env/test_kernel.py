@@ -121,7 +121,8 @@ def test_the_packed_parameters_are_the_gaits():
     assert prm[kn.P_HALF_WEIGHT] == 0.5 * sim.total_mass * 9.81
     sim.control_step()
     assert prm[kn.P_DT] == sim.config.control_dt
-    assert prm[kn.P_LOW_PASS] == pytest.approx(0.01 / 0.51, rel=1e-15)
+    dt = sim.config.control_dt  # the recognizer's first-order filter, tau 0.5 s
+    assert prm[kn.P_LOW_PASS] == pytest.approx(dt / (0.5 + dt), rel=1e-15)
 
 
 # -- the cache ------------------------------------------------------------------------------------

@@ -275,3 +275,11 @@ def test_center_shifts_eq6_and_eq9():
     z = tr.ellipse_z(theta, HEIGHT) + tr.center_shift_z(0.05)
     assert np.ptp(z) == pytest.approx(HEIGHT, abs=1e-15)
     assert z.max() == pytest.approx(0.05 + HEIGHT / 2, abs=1e-15)
+
+
+def test_thrust_stride_lengthens_the_side_the_nose_turned_to_and_is_capped():
+    # yaw > 0 (nose left): the left legs (side +1) stride longer, the right legs shorter
+    assert tr.thrust_stride(0.08, 0.05, 1.0, 4.0, 0.3) == pytest.approx(0.08 * 1.2)
+    assert tr.thrust_stride(0.08, 0.05, -1.0, 4.0, 0.3) == pytest.approx(0.08 * 0.8)
+    assert tr.thrust_stride(0.08, -1.0, 1.0, 4.0, 0.3) == pytest.approx(0.08 * 0.7)
+    assert tr.thrust_stride(0.08, 0.3, 1.0, 0.0, 0.3) == 0.08
