@@ -56,7 +56,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
     the joints: it chooses the gait parameters and impedance gains the controller uses, as the
     paper's evolutionary tuner does. One env step runs ``cycles_per_step`` gait cycles (period
     T = ``GaitParams.period_s``, 0.8 s: hunter_env/assets/README.md "Deviations"; a reset may
-    set another, Reset options below) of the 100 Hz controller with the action held. A constant
+    set another, Reset options below) of the 250 Hz controller with the action held. A constant
     action over a whole episode is exactly what the tuner evaluates; an RL agent may change it
     cycle by cycle.
 
@@ -180,7 +180,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``slope_recognition``    | True      | slope recognition from pitch, Fig 7                 |
     | ``friction``             | 0.6       | foot-ground friction coefficient                    |
     | ``physics_dt``           | 0.002     | MuJoCo timestep (s)                                 |
-    | ``control_dt``           | 0.01      | controller period (s); a multiple of physics_dt     |
+    | ``control_dt``           | 0.004     | controller period (s); a multiple of physics_dt     |
     | ``cycles_per_step``      | 1         | gait cycles per env step                            |
     | ``w1``, ``w2``, ``w3``   | 1.0       | weights of P, R, Y in S_theta (per degree)          |
     | ``alpha1``               | 0.003     | S_vmin gain (m/s)                                   |
@@ -209,7 +209,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     - ``period_s``: gait period T (Eq 1-2), default 0.8, 0.5-1.0 s (checked as given), rounded to
       the nearest whole number of control periods, round(T / control_dt) control_dt to 12
-      decimals (0.643 -> 0.64 s at 100 Hz; the controller's clock and the score's window step by
+      decimals (0.6431 -> 0.644 s at 250 Hz; the controller's clock and the score's window step by
       control periods, and a tuner's continuous gene need not know control_dt).
     - ``beta``: foot-height compensation gain (Eq 7-8), default 10, 1-30.
     - ``gamma``: the downhill legs' centre-shift gain (Eq 9), default 4, 1-10.

@@ -70,8 +70,8 @@ GAIT_OPTION_NAMES = ("period_s", "beta", "gamma")
 #: their bounds, chosen so that the controller stays well-posed over the whole box:
 #:
 #: - period_s, 0.5-1.0 s: 1.0 s is the paper's own period (Sec III.E), the slowest it ran; at
-#:   0.5 s a half period is still 25 control steps at 100 Hz, the expected-load blend (10 % of a
-#:   half period) still spans 2.5 of them, and the stance foot moves at 2 l_f / T <= 0.34 m/s.
+#:   0.5 s a half period is still 62 control steps at 250 Hz, the expected-load blend (10 % of a
+#:   half period) spans 6 of them, and the stance foot moves at 2 l_f / T <= 0.34 m/s.
 #:   The env rounds it to a whole number of control periods at reset (HunterEnv's manual).
 #: - beta (Eq 7-8), 1-30: the paper's "gain to prevent excessive compensation": beta >= 1 keeps
 #:   the height change p / beta no larger than the bend p itself; at 30 it is under 5 mm on the

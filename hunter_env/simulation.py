@@ -32,8 +32,10 @@ from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
 from hunter_env.sensors import HunterSensors, trunk_readout
 from hunter_env.terrain import Course
 
-#: default control period (s): the controller runs at 100 Hz, the physics at 500 Hz
-DEFAULT_CONTROL_DT = 0.01
+#: default control period (s): the controller runs at 250 Hz, the physics at 500 Hz (a rate real
+#: legged robots run their leg loops at; the outcome converges from 1 to 10 ms:
+#: hunter_env/assets/README.md "Timesteps")
+DEFAULT_CONTROL_DT = 0.004
 
 
 @dataclass(frozen=True)

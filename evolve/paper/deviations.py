@@ -9,6 +9,7 @@ from typing import Any
 from evolve.paper.facts import PAPER_GAIT, PAPER_PERIOD_S
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
+from hunter_env.clock import is_whole
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, paper_damping_ratio
 from hunter_env.simulation import DEFAULT_CONTROL_DT
 
@@ -23,7 +24,9 @@ def study_jobs(settings: Settings) -> list[Job]:
     grid_t = (0.8, 1.0) if quick else (0.6, 0.7, 0.8, 0.9, 1.0)
     grid_h = (0.03,) if quick else (0.03, 0.05, 0.08)
     rates = (0.002, 0.01) if quick else (0.002, 0.004, 0.006, 0.008, 0.01, 0.012, 0.02)
-    steps = (0.002,) if quick else (0.0005, 0.001, 0.002, 0.0025, 0.005)
+    # the physics timesteps that divide the default control period
+    steps = (0.002,) if quick else (0.0005, 0.001, 0.002, 0.0025, 0.004, 0.005)
+    steps = tuple(dt for dt in steps if is_whole(DEFAULT_CONTROL_DT, dt))
     zeta = round(paper_damping_ratio(), 3)
     zetas = (zeta, 1.0) if quick else (zeta, 0.3, 1.0)
 

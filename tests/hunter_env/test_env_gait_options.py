@@ -18,6 +18,7 @@ from hunter_env.clock import whole_period
 from hunter_env.control.gait import GaitParams
 from hunter_env.env import HunterEnv
 from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
+from hunter_env.simulation import DEFAULT_CONTROL_DT
 
 ROBUST = {"period_s": 0.64, "gamma": 3.5, "beta": 9.0}
 DR = dict(reset_noise_scale=0.02, friction_range=(0.5, 0.9), slope_jitter_deg=2.0)
@@ -82,7 +83,9 @@ def test_a_period_sets_the_gait_the_step_length_and_the_score_window():
     assert sim.params == GaitParams(period_s=0.64, beta=9.0, gamma=3.5)
     assert info["gait"] == {"period_s": 0.64, "beta": 9.0, "gamma": 3.5}
     assert all(type(v) is float for v in info["gait"].values())
-    assert task.tracker.window == 64 and sim.listeners.count(task) == 1
+    assert (
+        task.tracker.window == round(0.64 / DEFAULT_CONTROL_DT) and sim.listeners.count(task) == 1
+    )
     assert env.unwrapped.metadata["render_fps"] == 1.0 / 0.64
     _, _, _, _, info = env.step(default_action())
     assert sim.time == pytest.approx(0.64, abs=1e-12)  # one step = one gait cycle of 0.64 s
@@ -90,7 +93,7 @@ def test_a_period_sets_the_gait_the_step_length_and_the_score_window():
     # the next reset without options is the env's default again
     _, info = env.reset(seed=0)
     assert env.unwrapped.sim.params == GaitParams() and info["gait"]["period_s"] == 0.8
-    assert env.unwrapped.task.tracker.window == 80
+    assert env.unwrapped.task.tracker.window == round(0.8 / DEFAULT_CONTROL_DT)
     assert env.unwrapped.metadata["render_fps"] == 1.0 / 0.8
 
 
@@ -226,7 +229,7 @@ def test_a_listener_of_the_sim_survives_a_new_period():
     assert env.unwrapped.sim is sim and counter in sim.listeners
     assert sim.listeners.count(env.unwrapped.task) == 1
     env.step(default_action())
-    assert counter.calls == 50
+    assert counter.calls == round(0.5 / DEFAULT_CONTROL_DT)
 
 
 def test_sync_vector_env_passes_the_options_to_every_env():
@@ -234,10 +237,10 @@ def test_sync_vector_env_passes_the_options_to_every_env():
         "hunter_env:HunterFlat-v0", num_envs=2, vectorization_mode="sync", max_episode_steps=1
     )
     try:
-        _, info = envs.reset(seed=[1, 2], options={"gait": {"period_s": 0.643}})
-        assert info["gait"]["period_s"].tolist() == [0.64, 0.64]
+        _, info = envs.reset(seed=[1, 2], options={"gait": {"period_s": 0.6431}})
+        assert info["gait"]["period_s"].tolist() == [0.644, 0.644]  # 161 control steps
         assert info["gait"]["gamma"].tolist() == [4.0, 4.0]
         _, _, _, _, info = envs.step(np.stack([default_action()] * 2))
-        assert info["gait"]["period_s"].tolist() == [0.64, 0.64]
+        assert info["gait"]["period_s"].tolist() == [0.644, 0.644]
     finally:
         envs.close()

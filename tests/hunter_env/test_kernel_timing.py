@@ -8,6 +8,7 @@ import pytest
 
 from hunter_env import timing
 from hunter_env.actions import paper_action
+from hunter_env.simulation import SimConfig
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +28,7 @@ def test_the_recording_is_the_episode(recording):
 
 def test_the_open_loop_replay_ends_in_the_closed_loops_state(recording):
     workload = timing.Workload(recording)
-    assert workload.physics_steps == 5 * recording.control_steps
+    assert workload.physics_steps == SimConfig().substeps() * recording.control_steps
     assert workload.replay_s() > 0.0 and workload.closed_loop_s() > 0.0  # both checked
     assert timing.replay_rate(recording, 0.0) > 0.0
     tampered = timing.Workload(replace(recording, ctrl=recording.ctrl + 1e-3))

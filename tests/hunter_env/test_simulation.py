@@ -66,7 +66,7 @@ def test_random_controls_for_one_second_raise_no_warning(course, hold_steps):
 
 # -- configuration -----------------------------------------------------------------------------
 def test_sim_config_substeps():
-    assert SimConfig().substeps() == round(DEFAULT_CONTROL_DT / DEFAULT_TIMESTEP) == 5
+    assert SimConfig().substeps() == round(DEFAULT_CONTROL_DT / DEFAULT_TIMESTEP) == 2
     assert SimConfig(physics_dt=0.002, control_dt=0.006).substeps() == 3  # 2.9999999999999996
     assert SimConfig(physics_dt=0.001, control_dt=0.001).substeps() == 1
 

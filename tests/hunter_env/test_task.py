@@ -133,10 +133,11 @@ def test_run_stops_at_the_tasks_first_event():
         sim.run(5, task)  # a task that does not listen would never see an event
     sim.add_listener(task)
     task.initialize_episode(sim)
-    assert sim.run(10, task) is None and sim.time == pytest.approx(0.1)
+    dt = sim.config.control_dt
+    assert sim.run(10, task) is None and sim.time == pytest.approx(10 * dt)
     sim.data.qpos[3:7] = [math.cos(math.radians(40)), math.sin(math.radians(40)), 0.0, 0.0]
     assert sim.run(100, task) == FELL
-    assert sim.time == pytest.approx(0.11)  # the first control step after the tilt
+    assert sim.time == pytest.approx(11 * dt)  # the first control step after the tilt
     assert task.last_event == FELL and task.has_fallen
     score = task.breakdown()  # read at the fall (monotone), the real roll beside it
     assert (score["R"], score["S_t"]) == (FALL_ANGLE_DEG, fall_score(task.tracker.params, 50.0))
@@ -183,10 +184,12 @@ def test_the_task_builds_its_score_window_from_each_episodes_gait_period():
     sim = HunterSim(SimConfig(course="flat"))
     task = TrotTask()
     task.initialize_episode(sim)
-    assert (task.tracker.window, task.tracker.period_s) == (80, 0.8)
-    sim.set_params(GaitParams(period_s=0.643))  # a whole number of control steps: 64
+    dt = sim.config.control_dt
+    assert (task.tracker.window, task.tracker.period_s) == (round(0.8 / dt), 0.8)
+    sim.set_params(GaitParams(period_s=0.6431))  # a whole number of control steps: 161 at 4 ms
     task.initialize_episode(sim)
-    assert task.tracker.window == 64 and task.tracker.period_s == 64 * 0.01
+    n = round(0.6431 / dt)
+    assert task.tracker.window == n and task.tracker.period_s == n * dt
     assert task.tracker.warmup_s == sim.params.start_ramp_s
 
 
