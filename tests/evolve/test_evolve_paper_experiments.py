@@ -55,9 +55,9 @@ def test_the_deviation_studies_run_every_setting_on_every_seed():
     quick, full = study_jobs(Settings(quick=True)), study_jobs(Settings(quick=False))
     # quick: (2 T x 1 h_f + 2 rates + 2 damping ratios) x 2 courses + 1 timestep, 1 seed
     assert len(quick) == 13
-    # full: (5 x 3 + 7 + 3) x 2 courses + 5 timesteps, 3 seeds
-    assert len(full) == 3 * 55
-    assert len({j.label for j in full}) == 55
+    # full: (5 x 3 + 7 + 3) x 2 courses + the 4 timesteps that divide the 4 ms control period
+    assert len(full) == 3 * 54
+    assert len({j.label for j in full}) == 54
 
 
 def test_the_courses_in_words():

@@ -104,8 +104,8 @@ def test_the_recording_listeners_change_nothing():
     recorded = simulate(Job(label="x", seconds=2.0, seed=1, record=True, record_feet=True))
     for key in ("outcome", "seconds", "distance_m", "slip_m_s", "S_t", "S_theta", "P", "Y"):
         assert recorded[key] == bare[key], key
-    # one trace sample per 10 ms control step, one foot sample per 2 ms physics step
-    assert len(recorded["trace"]["t"]) == 200
+    # one trace sample per 4 ms control step, one foot sample per 2 ms physics step
+    assert len(recorded["trace"]["t"]) == 500
     assert recorded["trace"]["t"][-1] == pytest.approx(2.0)
     assert len(recorded["feet"]["t"]) == 1000 and len(recorded["feet"]["x"][0]) == 4
 

@@ -170,23 +170,30 @@ def test_the_episode_table_reads_back_bit_for_bit(tmp_path):
         ws.read_episodes(path)
 
 
+#: without impedance control the paper's gait falls (Fig 13a's setting): the fall's reading
+NO_IMPEDANCE = {"impedance": False}
+
+
 @pytest.mark.parametrize(
-    ("gait", "course", "env_score"),
+    ("gait", "course", "env_score", "falls"),
     [
-        (0, 1, {}),  # the default gait reaches the end
-        (1, 2, {}),  # the paper's gait falls
-        (1, 2, {"score_reading": "paper"}),
-        (0, 1, {"w1": 0.3, "w3": 3.0, "alpha1": 0.003, "alpha2": 0.15, "v_floor": 0.03}),
-        (0, 1, {"score_reading": "paper", "alpha1": 0.01}),
+        (0, 1, {}, False),  # the default gait reaches the end
+        (1, 2, {}, True),
+        (1, 2, {"score_reading": "paper"}, True),
+        (0, 1, {"w1": 0.3, "w3": 3.0, "alpha1": 0.003, "alpha2": 0.15, "v_floor": 0.03}, False),
+        (0, 1, {"score_reading": "paper", "alpha1": 0.01}, False),
     ],
 )
-def test_offline_rescoring_gives_the_envs_own_terms_bit_for_bit(tmp_path, gait, course, env_score):
+def test_offline_rescoring_gives_the_envs_own_terms_bit_for_bit(
+    tmp_path, gait, course, env_score, falls
+):
     genome = ws.genomes(0, 0)[gait]
     base = ws.courses()[course]
-    scenario = replace(base, env_kwargs={**base.env_kwargs, **env_score})
+    extra = NO_IMPEDANCE if falls else {}
+    scenario = replace(base, env_kwargs={**base.env_kwargs, **env_score, **extra})
     result = fitness.evaluate_action(HeldOutSpec((scenario,)), (list(genome.action), scenario))
     assert result.status == "ok"
-    assert result.score["fell"] == (gait == 1) and result.score["is_success"] == (gait == 0)
+    assert result.score["fell"] == falls and result.score["is_success"] == (not falls)
     path = tmp_path / "one.csv"
     ws.write_episodes([ws.episode_row(genome, course, scenario, result)], path)
     (episode,) = ws.study_episodes(ws.read_episodes(path))

@@ -12,6 +12,7 @@ from evolve.evaluation.fitness import run_episode
 from evolve.ga import run
 from hunter_env.env import default_action
 from hunter_env.names import ACTION_NAMES
+from hunter_env.simulation import DEFAULT_CONTROL_DT
 
 pytestmark = pytest.mark.slow
 
@@ -90,7 +91,7 @@ def test_the_replay_of_a_run_over_scenarios_is_its_scenario_0(tmp_path):
     assert zero["fitness"] != best["fitness"]  # the aggregate of the two is not scenario 0's
     # a control step of 10 ms: the rounded period's cycles, 3 of them
     period = round(best["genes"]["gait.period_s"], 2)
-    assert len(outcome.trace) == round(3 * period / 0.01)
+    assert len(outcome.trace) == round(3 * period / DEFAULT_CONTROL_DT)
     # on another course: scenario 0's randomization and seed, nothing stored to compare with
     other = replay(best, tmp_path / "plots", course="slope2")
     assert other.stored_fitness is None and other.scenario.env_kwargs["course"] == "slope2"
