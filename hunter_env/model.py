@@ -4,7 +4,7 @@ The robot file carries the robot only; this module adds the course's boxes, sets
 parameters of the feet *and* the ground from one :class:`ContactParams` (so MuJoCo never mixes
 two different solrefs), and sets the physics timestep.
 
-Contact mapping, hunter_env/assets/README.md "Ground contact: the paper's values in MuJoCo":
+Contact mapping, docs/model_studies.md "Ground contact":
 the paper gives a ground-foot spring k = 2000 kN/m and damper c = 1.0 kN s/m. MuJoCo's soft
 contact is mass-normalised, so k cannot be entered in N/m; we choose solref's time constant so
 that the *static* stiffness a standing foot shows (load / penetration) equals the paper's spring,
@@ -63,7 +63,7 @@ def paper_damping_ratio(load_mass_kg: float = 12.0) -> float:
 @dataclass(frozen=True)
 class ContactParams:
     """Ground contact, mapped onto MuJoCo's solref/solimp/friction
-    (hunter_env/assets/README.md "Ground contact: the paper's values in MuJoCo").
+    (docs/model_studies.md "Ground contact").
 
     ``stiffness_n_per_m`` is the *static* stiffness the contact shows under load (default: the
     paper's 2000 kN/m spring); ``dampratio`` is MuJoCo's damping ratio of the penetration
