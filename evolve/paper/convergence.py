@@ -55,34 +55,24 @@ def settings_grid(quick: bool) -> list[tuple[float, float]]:
 
 def convergence_jobs(settings: Settings) -> list[Job]:
     """Every run of the section, labelled "study|course|control_dt|physics_dt" (study "rates"
-    for the default gait, "paper" for the paper's)."""
-    jobs = []
+    for the default gait, "paper" for the paper's), one per seed."""
     courses = {"slope1": 40.0} if settings.quick else COURSE_S
     paper_courses = {"flat": 20.0} if settings.quick else PAPER_COURSE_S
-    for control, physics in settings_grid(settings.quick):
-        for course, secs in courses.items():
-            for seed in settings.convergence_seeds:
-                jobs.append(
-                    Job(
-                        label=f"rates|{course}|{control:g}|{physics:g}",
-                        course=course,
-                        seconds=secs,
-                        seed=seed,
-                        sim=pairs(control_dt=control, physics_dt=physics),
-                    )
-                )
-    for course, secs in paper_courses.items():
-        for seed in settings.convergence_seeds:
-            jobs.append(
-                Job(
-                    label=f"paper|{course}|{DEFAULT_CONTROL_DT:g}|{DEFAULT_TIMESTEP:g}",
-                    course=course,
-                    seconds=secs,
-                    seed=seed,
-                    gait=PAPER_JOB_GAIT,
-                )
-            )
-    return jobs
+    groups = [
+        (f"rates|{course}|{c:g}|{p:g}", course, secs, {"sim": pairs(control_dt=c, physics_dt=p)})
+        for c, p in settings_grid(settings.quick)
+        for course, secs in courses.items()
+    ]
+    paper = f"{DEFAULT_CONTROL_DT:g}|{DEFAULT_TIMESTEP:g}"
+    groups += [
+        (f"paper|{course}|{paper}", course, secs, {"gait": PAPER_JOB_GAIT})
+        for course, secs in paper_courses.items()
+    ]
+    return [
+        Job(label=label, course=course, seconds=secs, seed=seed, **job)
+        for label, course, secs, job in groups
+        for seed in settings.convergence_seeds
+    ]
 
 
 def trotted(run: dict[str, Any]) -> bool:
