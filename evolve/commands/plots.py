@@ -12,14 +12,24 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from hunter_env.names import LEGS
 
-if TYPE_CHECKING:
-    from evolve.commands.replay import EpisodeTrace
+
+class EpisodeTrace(Protocol):
+    """What the episode plots read from a trace (evolve.commands.replay.EpisodeTrace has it):
+    per control step the time (s), roll-pitch-yaw (rad), the foot targets (body frame) and the
+    feet (world frame)."""
+
+    time_s: Sequence[float]
+    rpy: Sequence[tuple[float, float, float]]
+    foot_target: Sequence[np.ndarray]
+    foot_world: Sequence[np.ndarray]
+
+    def __len__(self) -> int: ...
 
 
 def pyplot():
