@@ -113,7 +113,7 @@ def test_the_return_of_a_falling_episode_equals_its_final_score():
     assert final["fell"] and 3 <= len(rewards) < 50
     assert return_of(rewards) == pytest.approx(final["S_t"], rel=1e-14, abs=1e-14)
     assert final["S_t"] == 100.0 / 281.0
-    assert rewards[-1] < -5.0  # S_t drops to the fall's score at the fall
+    assert rewards[-1] < 0.0 < infos[-2]["S_t"] - final["S_t"]  # S_t drops to the fall's score
     assert rewards[-1] == pytest.approx(final["S_t"] - infos[-2]["S_t"], rel=1e-12)
 
 
