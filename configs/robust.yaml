@@ -7,7 +7,10 @@
 #   evolve run configs/robust.yaml
 #   evolve evaluate runs/robust-<timestamp>      (held-out slope1 and slope2 variants)
 #
-# Why wider than Table I (the measurements: docs/results.md "Robust tuning: what it took"):
+# Why wider than Table I, as measured before the fidelity fix of 2026-12-18 (the measurements:
+# docs/results.md "Robust tuning: what it took"; after the fix the default gait reaches 86 % of
+# the held-out slope1 courses and this search's best 100 %: docs/results.md "Robust tuning:
+# measured"):
 # the default gait fails on first slopes steeper than ~17.5 deg, always when in addition the
 # friction is below 0.6 (it slips at the slope's foot, then its heading runs away). No Table I
 # gene rescues those courses (one gene at a time: 0-1 of 11 default failures), and a GA over
