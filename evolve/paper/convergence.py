@@ -18,6 +18,7 @@ import numpy as np
 from evolve.paper.facts import PAPER_GAIT, PAPER_PERIOD_S
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
+from hunter_env.clock import is_whole
 from hunter_env.model import DEFAULT_TIMESTEP
 from hunter_env.simulation import DEFAULT_CONTROL_DT
 
@@ -38,18 +39,13 @@ MAX_YAW_SPREAD_DEG = 2.0
 PAPER_JOB_GAIT = pairs(**PAPER_GAIT, period_s=PAPER_PERIOD_S)
 
 
-def _divides(dt: float, period: float) -> bool:
-    n = period / dt
-    return abs(n - round(n)) < 1e-9
-
-
 def settings_grid(quick: bool) -> list[tuple[float, float]]:
     """(control_dt, physics_dt) of every setting, once each: the rate study, then the
     timestep study's other timesteps (those that divide the default control period)."""
     rates = (0.002, DEFAULT_CONTROL_DT) if quick else CONTROL_DTS
     steps = (PHYSICS_FOR_RATES, 0.002) if quick else PHYSICS_DTS
     grid = [(c, PHYSICS_FOR_RATES) for c in sorted(set(rates))]
-    grid += [(DEFAULT_CONTROL_DT, p) for p in steps if _divides(p, DEFAULT_CONTROL_DT)]
+    grid += [(DEFAULT_CONTROL_DT, p) for p in steps if is_whole(DEFAULT_CONTROL_DT, p)]
     return list(dict.fromkeys(grid))
 
 

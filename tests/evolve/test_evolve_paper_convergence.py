@@ -9,6 +9,7 @@ import pytest
 
 from evolve.paper import convergence as cv
 from evolve.paper.jobs import Settings
+from hunter_env.clock import is_whole
 from hunter_env.simulation import DEFAULT_CONTROL_DT
 
 
@@ -17,11 +18,11 @@ def test_every_setting_once_and_every_physics_step_divides_its_control_period():
         grid = cv.settings_grid(quick)
         assert len(grid) == len(set(grid))
         for control, physics in grid:
-            assert physics <= control and cv._divides(physics, control)
+            assert physics <= control and is_whole(control, physics)
     full = cv.settings_grid(False)
     assert {c for c, p in full if p == cv.PHYSICS_FOR_RATES} == set(cv.CONTROL_DTS)
     assert {p for c, p in full if c == DEFAULT_CONTROL_DT} >= {
-        p for p in cv.PHYSICS_DTS if cv._divides(p, DEFAULT_CONTROL_DT)
+        p for p in cv.PHYSICS_DTS if is_whole(DEFAULT_CONTROL_DT, p)
     }
 
 
