@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import pytest
 from evolve_testutil import fake_config, write_config
@@ -12,6 +13,7 @@ from evolve_testutil import fake_config, write_config
 from evolve import cli
 from evolve.config.errors import ConfigError
 from evolve.config.load import validate_config
+from evolve.evaluation.backends import MAX_ATTEMPTS
 from evolve.evaluation.fitness import EvalSpec
 from evolve.ga import run
 from evolve.ga.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint, prepare_resume
@@ -280,7 +282,12 @@ def test_reusing_the_fitness_of_identical_genomes_changes_nothing_but_the_cost(t
 
 
 def test_workers_that_die_building_the_env_stop_the_run_with_a_clear_error(tmp_path):
-    with pytest.raises(
-        RunError, match="every evaluation failed, e.g. the worker process died 3 times"
-    ):
+    with pytest.raises(RunError, match="every evaluation failed") as error:
         start(tmp_path, "crash", env={"kwargs": {"crash_on_init": True}})
+    # The pool gives up once MAX_ATTEMPTS start deaths in a row are counted; the 2 workers can
+    # die within one wait, so the count it reports is MAX_ATTEMPTS or one more, never fewer.
+    deaths = re.search(
+        r"the worker process died (\d+) times in a row as it started", str(error.value)
+    )
+    assert deaths is not None, str(error.value)
+    assert MAX_ATTEMPTS <= int(deaths.group(1)) <= MAX_ATTEMPTS + 1
