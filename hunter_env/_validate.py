@@ -22,6 +22,22 @@ def _prefix(where: str, name: str) -> str:
     return f"{where} {name}" if where else name
 
 
+def _finite(value: Any) -> bool:
+    """A finite number as a float (an int beyond the float range, e.g. 10**400, is not)."""
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, an integer too large for a float as its magnitude (its repr may be
+    thousands of digits, or refused by Python)."""
+    if isinstance(value, int) and abs(value).bit_length() > 1024:
+        return f"an integer of about 10**{int(abs(value).bit_length() * math.log10(2))}"
+    return repr(value)
+
+
 def number(
     where: str,
     name: str,
@@ -35,7 +51,7 @@ def number(
     """A finite real number (not a bool) >= ``minimum`` (> with ``strict``) and <= ``maximum``,
     as a float. With a finite ``maximum`` the message gives the interval, ``unit`` after it."""
     ok = isinstance(value, _NUMBER) and not isinstance(value, (bool, np.bool_))
-    if ok and math.isfinite(value) and (value > minimum if strict else value >= minimum):
+    if ok and _finite(value) and (value > minimum if strict else value >= minimum):
         if value <= maximum:
             return float(value)
     if math.isfinite(maximum):
@@ -43,7 +59,9 @@ def number(
         allowed = f"in {low}{minimum:g}, {maximum:g}]{unit}"
     else:
         allowed = f"{'>' if strict else '>='} {minimum:g}{unit}"
-    raise ValueError(f"{_prefix(where, name)} must be a finite {what} {allowed}, got {value!r}")
+    raise ValueError(
+        f"{_prefix(where, name)} must be a finite {what} {allowed}, got {_shown(value)}"
+    )
 
 
 def integer(where: str, name: str, value: Any, minimum: int = 1) -> int:

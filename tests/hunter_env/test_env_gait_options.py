@@ -173,6 +173,10 @@ ALLOWED = "period_s [0.5, 1] s, beta [1, 30], gamma [1, 10]"
         ({"gait": {"beta": math.inf}}, "gait.beta must be a finite number in [1, 30], got inf"),
         ({"gait": {"gamma": True}}, "gait.gamma must be a finite number in [1, 10], got True"),
         ({"gait": {"beta": "9"}}, "gait.beta must be a finite number in [1, 30], got '9'"),
+        # an int beyond the float range: not an OverflowError
+        ({"gait": {"beta": 10**400}}, "gait.beta must be a finite number in [1, 30], got an "),
+        ({"gait": {"beta": 10**400}}, "got an integer of about 10**400;"),
+        ({"gait": {"gamma": -(10**5000)}}, "got an integer of about 10**5000;"),
     ],
 )
 def test_bad_options_raise_naming_the_key_and_what_is_allowed(options, match):
