@@ -5,6 +5,8 @@
 - ``checkpoint``: the GA state after a generation, saved, listed, loaded; the resume check
 - ``checkpoint_format``: the checkpoint file: the GA state as JSON data, version, checksum; the
   strict reader that rebuilds the DEAP individuals
+- ``checkpoint_fit``: a checkpoint against its run's config (genes, bounds, population, fitness,
+  K, generation, logbook, random state) and the size its run can write
 - ``outputs``: the files a run writes after each generation: config.yaml, versions.json,
   logbook.csv, hall_of_fame.json, best.json
 - ``best``: best.json read back, checked (the one reader)

@@ -6,8 +6,9 @@ fingerprint and the result-deciding code versions, as data (:mod:`evolve.ga.chec
 fields, version, checksum); resume starts at generation NNNN + 1. (DEAP's checkpoint recipe
 stores the generation index before it is run and so runs it twice on resume.) Each file is
 written atomically. Resume takes the newest checkpoint that loads and says which newer ones it
-skipped and why; it refuses pickle checkpoints (``gen-NNNN.pkl``), which it never
-loads, and says what to do.
+skipped and why (a damaged file, or one larger than its run can write, which is not read); it
+refuses an intact checkpoint that does not fit its run's config (:mod:`evolve.ga.checkpoint_fit`),
+and pickle checkpoints (``gen-NNNN.pkl``), which it never loads, and says what to do.
 """
 
 from __future__ import annotations
@@ -22,11 +23,15 @@ from deap import tools
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_run_config
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
-from evolve.ga.checkpoint_format import FORMAT_VERSION, FormatError, decode, encode
+from evolve.ga.checkpoint_fit import misfit_message, misfits, size_limit
+from evolve.ga.checkpoint_format import FORMAT_VERSION, FormatError, decode, encode, verified
 from evolve.records.atomicio import atomic_write, remove_temporaries
 from evolve.records.provenance import RESULT_PACKAGES, differences, result_versions
+from evolve.records.safejson import MB, FileTooLarge, read_capped
 
 CHECKPOINT_DIR = "checkpoints"
+#: the size limit of a checkpoint read without its run's config
+UNKNOWN_RUN_LIMIT = 256 * MB
 PICKLE_SUFFIX = ".pkl"
 
 
@@ -36,6 +41,15 @@ class CheckpointError(ConfigError):
     def __init__(self, path: Path, reason: str) -> None:
         self.path, self.reason = Path(path), reason
         super().__init__([f"{path}: {reason}"], "checkpoint")
+
+
+class CheckpointMisfit(ConfigError):
+    """An intact checkpoint of a run's config that its run cannot have written (edited and
+    re-signed, or another run's): refused, never skipped (exit 2)."""
+
+    def __init__(self, path: Path, problems: list[str]) -> None:
+        self.path = Path(path)
+        super().__init__(misfit_message(str(path), str(path.parent.parent), problems), "resume")
 
 
 @dataclass
@@ -87,15 +101,25 @@ def list_checkpoints(run_dir: Path, suffix: str = ".json") -> list[tuple[int, Pa
     return sorted(found)
 
 
-def load_checkpoint(path: Path) -> dict:
+def load_checkpoint(
+    path: Path, limit_bytes: int = UNKNOWN_RUN_LIMIT, config: RunConfig | None = None
+) -> dict:
     """A checkpoint's payload: format, fingerprint, versions, state; CheckpointError for a file
-    that is not an intact checkpoint of this format (nothing in it is executed)."""
+    that is not an intact checkpoint of this format, or larger than ``limit_bytes`` (not read;
+    its run's: :func:`evolve.ga.checkpoint_fit.size_limit`). Nothing in it is executed. With
+    the ``config`` of its run, CheckpointMisfit if the checkpoint is of that config but holds
+    what its run cannot have written (:func:`evolve.ga.checkpoint_fit.misfits`)."""
     path = Path(path)
     try:
-        fields, fingerprint, versions = decode(path.read_bytes())
+        content = verified(read_capped(path, limit_bytes, "a checkpoint"))
+        if config is not None and content.config_fingerprint == config.fingerprint():
+            wrong = misfits(content, config)
+            if wrong:
+                raise CheckpointMisfit(path, wrong)
+        fields, fingerprint, versions = decode(content)
     except OSError as exc:
         raise CheckpointError(path, f"cannot be read ({exc.strerror or exc})") from None
-    except FormatError as exc:
+    except (FormatError, FileTooLarge) as exc:
         raise CheckpointError(path, str(exc)) from None
     named = re.fullmatch(r"gen-(\d+)\.json", path.name)
     if named and int(named.group(1)) != fields["generation"]:
@@ -161,13 +185,16 @@ def pickle_refusal(run_dir: Path, newest: Path) -> str:
     )
 
 
-def _newest_loadable(found: list[tuple[int, Path]]) -> tuple[dict | None, Path | None, list]:
+def _newest_loadable(
+    found: list[tuple[int, Path]], config: RunConfig
+) -> tuple[dict | None, Path | None, list]:
     """The payload and path of the newest checkpoint that loads (None, None if none does), and
-    the errors of the newer ones that did not."""
+    the errors of the newer ones that did not; CheckpointMisfit for one that does not fit
+    ``config``'s run."""
     skipped: list[CheckpointError] = []
     for _, path in reversed(found):
         try:
-            return load_checkpoint(path), path, skipped
+            return load_checkpoint(path, size_limit(config), config), path, skipped
         except CheckpointError as exc:
             skipped.append(exc)
     return None, None, skipped
@@ -183,7 +210,7 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
     run_dir = Path(run_dir)
     config = load_run_config(run_dir, **runtime)
     found = list_checkpoints(run_dir)
-    payload, path, skipped = _newest_loadable(found)
+    payload, path, skipped = _newest_loadable(found, config)
     pickles = list_checkpoints(run_dir, PICKLE_SUFFIX)
     if pickles and (payload is None or pickles[-1][0] > payload["state"].generation):
         raise ConfigError([pickle_refusal(run_dir, pickles[-1][1])], "resume")

@@ -47,6 +47,7 @@ from pydantic import BaseModel, ConfigDict, Field, JsonValue, TypeAdapter, Valid
 
 from evolve.evaluation.fitness import EvalResult
 from evolve.ga import toolbox
+from evolve.records.safejson import TooDeep, parse_json
 
 FORMAT_NAME = "evolve-checkpoint"
 #: the version of the JSON format (1 was the pickle format)
@@ -97,7 +98,9 @@ class _PythonRandom(BaseModel):
     gauss_next: float | None
 
 
-class _Content(BaseModel):
+class Content(BaseModel):
+    """A checkpoint's ``content``, its structure checked (strict types)."""
+
     model_config = _STRICT
     generation: Count
     config_fingerprint: str
@@ -182,7 +185,7 @@ def content_of(state, fingerprint: str, versions: dict[str, str]) -> dict:
         ],
     }
     try:
-        _Content.model_validate(content)  # what the reader accepts, checked before writing
+        Content.model_validate(content)  # what the reader accepts, checked before writing
     except ValidationError as exc:
         raise TypeError(
             "cannot checkpoint the GA state, it is not plain JSON data: "
@@ -199,7 +202,9 @@ def encode(state, fingerprint: str, versions: dict[str, str]) -> str:
 
 
 # -- reading -------------------------------------------------------------------------------------
-def _verified(raw: bytes) -> _Content:
+def verified(raw: bytes) -> Content:
+    """The content of a checkpoint file's bytes, its format, version, checksum and structure
+    checked; FormatError if they are not an intact checkpoint."""
     if not raw:
         raise FormatError("empty (0 bytes)")
     if raw[:1] == b"\x80" and raw[1:2] in (b"\x02", b"\x03", b"\x04", b"\x05"):
@@ -208,15 +213,15 @@ def _verified(raw: bytes) -> _Content:
             "loading one runs the code it names"
         )
     try:
-        data = json.loads(raw.decode("utf-8"))
+        data = parse_json(raw)
     except UnicodeDecodeError as exc:
         raise FormatError(f"not JSON text (not UTF-8 at byte {exc.start})") from None
     except json.JSONDecodeError as exc:
         raise FormatError(
             f"not valid JSON, truncated or damaged ({exc.msg} at char {exc.pos} of {len(raw)})"
         ) from None
-    except RecursionError:
-        raise FormatError("not a checkpoint (JSON nested too deeply)") from None
+    except TooDeep as exc:
+        raise FormatError(f"not a checkpoint: {exc}") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT_NAME:
         raise FormatError(f'not an evolve checkpoint (no "format": "{FORMAT_NAME}")')
     if data.get("version") != FORMAT_VERSION:
@@ -235,12 +240,18 @@ def _verified(raw: bytes) -> _Content:
             f"file says {envelope.checksum[:19]}..., the content hashes to {actual[:19]}...)"
         )
     try:
-        return _Content.model_validate(envelope.content)
+        return Content.model_validate(envelope.content)
     except ValidationError as exc:
         raise FormatError("unexpected content: " + _issues(exc, "content")) from None
 
 
 def _individual(entry: _Individual):
+    arity = len(creator.GaitFitness.weights)
+    if entry.fitness and len(entry.fitness) != arity:  # DEAP would drop the extra values
+        raise FormatError(
+            f"unexpected content: a fitness of {len(entry.fitness)} values; an individual's "
+            f"fitness has {arity} (or none before it is evaluated)"
+        )
     ind = creator.Gait(entry.genes)
     if entry.fitness:
         ind.fitness.values = tuple(entry.fitness)
@@ -251,10 +262,10 @@ def _individual(entry: _Individual):
     return ind
 
 
-def decode(raw: bytes) -> tuple[dict[str, Any], str, dict[str, str]]:
+def decode(content: Content) -> tuple[dict[str, Any], str, dict[str, str]]:
     """(the fields of an :class:`evolve.ga.checkpoint.GAState`, config fingerprint, code versions)
-    of a checkpoint file's bytes; FormatError if they are not an intact checkpoint."""
-    content = _verified(raw)
+    of a checkpoint's :func:`verified` content; FormatError if its state does not hang
+    together."""
     rnd = content.random
     random_state = (rnd.version, tuple(rnd.internal), rnd.gauss_next)
     try:

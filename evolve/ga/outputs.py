@@ -23,12 +23,12 @@ from __future__ import annotations
 import csv
 import io
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
 from evolve.evaluation.fitness import EvalSpec
 from evolve.ga.checkpoint import GAState
+from evolve.ga.toolbox import logbook_header
 from evolve.records.atomicio import atomic_write, jsonable, write_json
 from evolve.records.provenance import versions
 
@@ -37,11 +37,6 @@ LOGBOOK_FILE = "logbook.csv"
 HALL_OF_FAME_FILE = "hall_of_fame.json"
 BEST_FILE = "best.json"
 FITNESS_FIGURE = "fitness.png"
-#: the logbook's wall-clock columns (the only ones that differ between equivalent runs)
-TIMING_COLUMNS = ("wall_s", "evals_per_s")
-#: the logbook's columns of the generation's best individual's scenarios: how many of its K
-#: reached the end, how many fell (K = 1 too: 0 or 1)
-SCENARIO_COLUMNS = ("best_reached", "best_fell")
 
 
 def write_run_files(run_dir: Path, config: RunConfig) -> None:
@@ -51,15 +46,6 @@ def write_run_files(run_dir: Path, config: RunConfig) -> None:
     write_json(
         run_dir / VERSIONS_FILE,
         {**versions(), "config_fingerprint": config.fingerprint(), "command": sys.argv},
-    )
-
-
-def logbook_header(gene_names: Sequence[str]) -> list[str]:
-    return (
-        ["gen", "evals", "reused", "failed", "min", "mean", "max", "std"]
-        + [f"best_{n}" for n in gene_names]
-        + list(SCENARIO_COLUMNS)
-        + list(TIMING_COLUMNS)
     )
 
 

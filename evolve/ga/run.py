@@ -38,7 +38,7 @@ from evolve.evaluation.fitness import EvalResult, EvalSpec
 from evolve.evaluation.scenarios import outcome_counts
 from evolve.ga import toolbox
 from evolve.ga.checkpoint import GAState, Resume, save_checkpoint
-from evolve.ga.outputs import logbook_header, write_outputs, write_run_files
+from evolve.ga.outputs import write_outputs, write_run_files
 from evolve.ga.progress import print_progress, progress_line
 from evolve.ga.run_dir import run_log
 from evolve.records.provenance import result_versions
@@ -129,7 +129,7 @@ def evolve(
     if state is None:
         random.seed(derive_seed(config.seed, "ga"))
         logbook = tools.Logbook()
-        logbook.header = logbook_header(config.gene_names)
+        logbook.header = toolbox.logbook_header(config.gene_names)
         state = GAState(
             0, [], toolbox.make_hall_of_fame(ga.hall_of_fame), logbook, random.getstate()
         )

@@ -14,6 +14,8 @@ Toolbox names (DEAP's conventions, as in ``deap.algorithms``):
 - ``evaluate``: :func:`evolve.evaluation.fitness.evaluate` bound to the run's :class:`EvalSpec`;
 - ``map``: the backend's map (parallel, order preserving).
 
+The logbook's columns are :func:`logbook_header`'s.
+
 All of DEAP's operators draw from Python's ``random`` module, so the GA's random stream is that
 module's state: seeded from the run's seed, saved in every checkpoint, restored on resume.
 """
@@ -21,7 +23,7 @@ module's state: seeded from the run's seed, saved in every checkpoint, restored 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from deap import base, creator, tools
@@ -72,6 +74,24 @@ def make_statistics() -> tools.Statistics:
     stats.register("max", np.max)
     stats.register("std", np.std)
     return stats
+
+
+#: the logbook's wall-clock columns (the only ones that differ between equivalent runs)
+TIMING_COLUMNS = ("wall_s", "evals_per_s")
+#: the logbook's columns of the generation's best individual's scenarios: how many of its K
+#: reached the end, how many fell (K = 1 too: 0 or 1)
+SCENARIO_COLUMNS = ("best_reached", "best_fell")
+
+
+def logbook_header(gene_names: Sequence[str]) -> list[str]:
+    """The logbook's columns: the generation, its evaluation counts, :func:`make_statistics`',
+    the best individual's genes, its scenario outcomes, the wall clock."""
+    return (
+        ["gen", "evals", "reused", "failed", "min", "mean", "max", "std"]
+        + [f"best_{n}" for n in gene_names]
+        + list(SCENARIO_COLUMNS)
+        + list(TIMING_COLUMNS)
+    )
 
 
 def make_hall_of_fame(size: int) -> tools.HallOfFame:

@@ -2,4 +2,5 @@
 
 - ``atomicio``: files written whole or not at all, with the umask's permissions; plain JSON
 - ``provenance``: package versions and source hashes of a result, and what changed since
+- ``safejson``: what a run directory hands the reader, capped: size before reading, JSON nesting
 """

@@ -6,6 +6,8 @@ folders hold.)"""
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -157,3 +159,20 @@ def numbers(value):
     if isinstance(value, list):
         return [n for v in value for n in numbers(v)]
     return []
+
+
+# -- checkpoints edited and re-signed ----------------------------------------------------------
+def content_checksum(text: str) -> str:
+    """The checksum of a checkpoint file's text by the documented rule, computed here
+    independently of the writer."""
+    content = json.loads(text)["content"]
+    body = json.dumps(content, separators=(",", ":"), ensure_ascii=True, allow_nan=True)
+    return "sha256:" + hashlib.sha256(body.encode()).hexdigest()
+
+
+def forge(path: Path, edit) -> None:
+    """Rewrite a checkpoint after ``edit(content)``, with a valid checksum (re-signed)."""
+    data = json.loads(path.read_text())
+    edit(data["content"])
+    data["checksum"] = content_checksum(json.dumps(data))
+    path.write_text(json.dumps(data, separators=(",", ":")))

@@ -5,7 +5,6 @@ show or resume."""
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import pickle
@@ -16,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from evolve_testutil import fake_config
+from evolve_testutil import content_checksum, fake_config, forge
 
 from evolve import cli
 from evolve.config.errors import ConfigError
@@ -32,7 +31,7 @@ from evolve.ga.checkpoint import (
     save_checkpoint,
 )
 from evolve.ga.checkpoint_format import encode
-from evolve.ga.outputs import TIMING_COLUMNS
+from evolve.ga.toolbox import TIMING_COLUMNS
 
 CHANGES = {"env": {"kwargs": {"noise": 0.5}}}
 
@@ -76,21 +75,6 @@ def resume_quietly(run_dir: Path):
 def reference(tmp_path_factory):
     """An uninterrupted 4-generation run of the fake env (with clones reused: known is kept)."""
     return start(tmp_path_factory.mktemp("ref"), "ref")
-
-
-def content_checksum(text: str) -> str:
-    """The documented rule, computed here independently of the writer."""
-    content = json.loads(text)["content"]
-    body = json.dumps(content, separators=(",", ":"), ensure_ascii=True, allow_nan=True)
-    return "sha256:" + hashlib.sha256(body.encode()).hexdigest()
-
-
-def forge(path: Path, edit) -> None:
-    """Rewrite a checkpoint after ``edit(content)``, with a valid checksum."""
-    data = json.loads(path.read_text())
-    edit(data["content"])
-    data["checksum"] = content_checksum(json.dumps(data))
-    path.write_text(json.dumps(data, separators=(",", ":")))
 
 
 # -- the format -----------------------------------------------------------------------------------

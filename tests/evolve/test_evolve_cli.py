@@ -30,7 +30,7 @@ from evolve_testutil import (
 )
 
 from evolve.ga.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint
-from evolve.ga.outputs import TIMING_COLUMNS
+from evolve.ga.toolbox import TIMING_COLUMNS
 
 pytestmark = requires_real_env
 

@@ -43,7 +43,7 @@ from evolve.evaluation.batch import evaluate_batch
 from evolve.evaluation.fitness import EvalSpec
 from evolve.ga import run
 from evolve.ga.checkpoint import list_checkpoints, load_checkpoint
-from evolve.ga.outputs import TIMING_COLUMNS
+from evolve.ga.toolbox import TIMING_COLUMNS
 
 HAVE_DASK = importlib.util.find_spec("distributed") is not None
 requires_dask = pytest.mark.skipif(

@@ -45,8 +45,9 @@ from evolve.evaluation.fitness import run_episode
 from evolve.evaluation.pool import EvalClock
 from evolve.ga import checkpoint
 from evolve.ga.checkpoint import list_checkpoints
-from evolve.ga.outputs import TIMING_COLUMNS, write_run_files
+from evolve.ga.outputs import write_run_files
 from evolve.ga.run_dir import run_lock
+from evolve.ga.toolbox import TIMING_COLUMNS
 from evolve.records.atomicio import atomic_write, new_file_mode, write_json
 from hunter_env.actions import default_action
 from hunter_env.names import ACTION_HIGH, ACTION_LOW

@@ -17,8 +17,8 @@ from evolve.evaluation.backends import MAX_ATTEMPTS
 from evolve.evaluation.fitness import EvalSpec
 from evolve.ga import run
 from evolve.ga.checkpoint import checkpoint_path, list_checkpoints, load_checkpoint, prepare_resume
-from evolve.ga.outputs import TIMING_COLUMNS
 from evolve.ga.run import RunError
+from evolve.ga.toolbox import TIMING_COLUMNS
 from evolve.records import provenance
 
 

@@ -27,7 +27,7 @@ from evolve.evaluation import scenarios, strata, workers
 from evolve.evaluation.fitness import EvalSpec, evaluate
 from evolve.ga import run
 from evolve.ga.checkpoint import prepare_resume
-from evolve.ga.outputs import TIMING_COLUMNS
+from evolve.ga.toolbox import TIMING_COLUMNS
 
 GENES = [0.075, 0.045, 0.445, 0.125]
 RANDOMIZE = {
