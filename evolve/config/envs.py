@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -68,6 +69,22 @@ def _import_for(env_id: str) -> tuple[str, str | None]:
             ) from None
         return name, f"{type(exc).__name__}: {exc}"
     return name, None
+
+
+def check_file_env_id(env_id: str) -> None:
+    """An env id read from a file (a run's best.json) may name a module ("module:EnvId") only if
+    this process has imported that module already (hunter_env is imported here) and EnvId is
+    registered: a file must not make evolve import a module (the workers then import the same
+    module). EnvLookupError otherwise."""
+    module, sep, name = env_id.rpartition(":")
+    _import_for(name)  # the bare id: imports hunter_env only
+    if sep and (module not in sys.modules or name not in gym.registry):
+        known = ", ".join(sorted(k for k in gym.registry if k.startswith("Hunter")))
+        raise EnvLookupError(
+            f"{env_id!r} names the module {module!r}, which evolve does not import for a file "
+            f"(only a module already imported may register an env named in a file); registered "
+            f"Hunter envs: {known}"
+        )
 
 
 def env_info(env_id: str) -> EnvInfo:
