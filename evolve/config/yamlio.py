@@ -2,7 +2,9 @@
 
 ``1e-3`` is a float, ``on`` / ``yes`` are strings, ``017`` is 17, ``1:20`` is a string, duplicate
 keys are an error. (PyYAML's YAML 1.1 rules would hand ``1e-3`` to the env as the string
-``"1e-3"`` and read ``on`` as True.)
+``"1e-3"`` and read ``on`` as True.) Anchors and aliases are refused, and so is nesting deeper
+than 32 levels or a file over 1 MB, before any object is built: a run directory's config.yaml
+may come from anyone.
 """
 
 from __future__ import annotations
@@ -16,7 +18,10 @@ from typing import Any
 import yaml
 
 from evolve.config.errors import ConfigError
+from evolve.records.safejson import MAX_DEPTH, MB, FileTooLarge, TooDeep, read_capped
 
+#: the largest config file evolve reads (configs/robust.yaml, the largest shipped, is 4.4 KB)
+LIMIT_BYTES = 1 * MB
 _INT_RE = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
 _FLOAT_RE = re.compile(
     r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
@@ -75,12 +80,42 @@ _Yaml12Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
 _Yaml12Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
-def load_yaml(text: str, source: str = "config") -> Any:
-    """Parse YAML text with the YAML 1.2 core schema; ConfigError on a syntax error."""
+def _stream(text: str, source: str) -> io.StringIO:
     stream = io.StringIO(text)
     stream.name = source  # PyYAML names the file in its error marks
+    return stream
+
+
+def _refuse_aliases_and_depth(text: str, source: str) -> None:
+    """ConfigError for an alias (``*name``: a config writes its values out; aliases can make a
+    small file expand without bound) or nesting deeper than
+    :data:`~evolve.records.safejson.MAX_DEPTH`, found in the parser's events before any object
+    is built (the parser keeps its own stack; building the objects recurses)."""
+    depth = 0
+    for event in yaml.parse(_stream(text, source), Loader=_Yaml12Loader):
+        line = event.start_mark.line + 1
+        if isinstance(event, yaml.AliasEvent):
+            raise ConfigError(
+                [
+                    f"line {line}: an alias (*{event.anchor}); a config may not use YAML anchors "
+                    "and aliases: write the value out"
+                ],
+                source,
+            )
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise ConfigError([f"line {line}: {TooDeep()}"], source)
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+
+
+def load_yaml(text: str, source: str = "config") -> Any:
+    """Parse YAML text with the YAML 1.2 core schema; ConfigError on a syntax error, an alias
+    or nesting deeper than :data:`~evolve.records.safejson.MAX_DEPTH`."""
     try:
-        return yaml.load(stream, Loader=_Yaml12Loader)  # noqa: S506 - a SafeLoader subclass
+        _refuse_aliases_and_depth(text, source)
+        return yaml.load(_stream(text, source), Loader=_Yaml12Loader)  # noqa: S506 - SafeLoader
     except yaml.YAMLError as exc:
         raise ConfigError([f"not valid YAML: {exc}"], source) from None
 
@@ -95,9 +130,11 @@ def read_config_file(path: str | Path) -> Any:
     YAML)."""
     path = Path(path)
     try:
-        data = path.read_bytes()
+        data = read_capped(path, LIMIT_BYTES, "a config file")
     except OSError as exc:
         raise ConfigError([f"cannot read the config file: {exc.strerror}"], str(path)) from None
+    except FileTooLarge as exc:
+        raise ConfigError([str(exc)], str(path)) from None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
