@@ -9,7 +9,9 @@
   K, generation, logbook, random state) and the size its run can write
 - ``outputs``: the files a run writes after each generation: config.yaml, versions.json,
   logbook.csv, hall_of_fame.json, best.json
-- ``best``: best.json read back, checked (the one reader)
+- ``run_versions``: versions.json: the code versions each generation range ran under; the check
+  of versions.json against the checkpoint a resume continues from
+- ``best``: best.json read back, checked (the one reader; its episode against its env)
 - ``run_dir``: the run directory made, locked (one process per run), logged to (run.log)
 - ``progress``: the one-line progress report of a generation; printing that a closed stdout
   never stops

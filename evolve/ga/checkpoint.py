@@ -23,6 +23,7 @@ from deap import tools
 from evolve.config.errors import ConfigError
 from evolve.config.load import load_run_config
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
+from evolve.ga import run_versions
 from evolve.ga.checkpoint_fit import misfit_message, misfits, size_limit
 from evolve.ga.checkpoint_format import FORMAT_VERSION, FormatError, decode, encode, verified
 from evolve.records.atomicio import atomic_write, remove_temporaries
@@ -145,6 +146,8 @@ class Resume:
     versions: dict[str, str]
     checkpoint: Path
     notes: tuple[str, ...] = ()
+    #: key -> (versions.json's, the checkpoint's) where they disagree (resumed with force)
+    disagreed: dict = field(default_factory=dict)
 
 
 class NoCheckpointYet(ConfigError):
@@ -239,6 +242,14 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
             + ", ".join(f"{k} {a} -> now {b}" for k, (a, b) in changed.items())
             + "); its results would not continue identically (--force resumes anyway)"
         )
+    generation = payload["state"].generation
+    record = run_versions.read_record(run_dir)
+    disagreed = run_versions.disagreement(record, payload["versions"])
+    issue = run_versions.disagreement_issue(
+        run_dir / run_versions.VERSIONS_FILE, generation, path, disagreed
+    )
+    if disagreed and not force:
+        problems.append(f"{issue}; restore it, or resume with --force to record both")
     if problems:
         raise ConfigError(problems, "resume")
     chosen = path.relative_to(run_dir)
@@ -246,5 +257,27 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
         f"skipped {e.path.relative_to(run_dir)}: {e.reason}; resuming from {chosen}"
         for e in skipped
     ]
+    notes += [f"{issue}; --force: it keeps what it says, beside the checkpoint's"] if issue else []
+    notes += [_continued_note(chosen, generation, config, changed)] if changed else []
+    notes += [] if record else [f"{run_versions.VERSIONS_FILE} is missing; it is written again"]
     notes += remove_interrupted_writes(run_dir)
-    return Resume(run_dir, config, payload["state"], dict(payload["versions"]), path, tuple(notes))
+    return Resume(
+        run_dir,
+        config,
+        payload["state"],
+        dict(payload["versions"]),
+        path,
+        tuple(notes),
+        disagreed,
+    )
+
+
+def _continued_note(chosen: Path, generation: int, config: RunConfig, changed: dict) -> str:
+    """What to tell a user whose run continues under other result-deciding versions."""
+    was = ", ".join(f"{k} {a}" for k, (a, _) in changed.items())
+    now = ", ".join(f"{k} {b}" for k, (_, b) in changed.items())
+    return (
+        f"--force: generations 1-{generation} were computed with {was} ({chosen}); generations "
+        f"{generation + 1}-{config.ga.generations} run under {now}, so the run's results mix "
+        f"both; {run_versions.VERSIONS_FILE} records which generations ran under which"
+    )

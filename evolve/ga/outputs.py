@@ -2,7 +2,8 @@
 :mod:`evolve.ga.run_dir`; best.json read back: :mod:`evolve.ga.best`)::
 
     config.yaml          the resolved config (every setting explicit)
-    versions.json        python, mujoco, gymnasium, deap, numpy, this package; config fingerprint
+    versions.json        python, mujoco, gymnasium, deap, numpy, this package; config fingerprint;
+                         each resume's versions (:mod:`evolve.ga.run_versions`)
     logbook.csv          per generation: evals, reused, failed, min/mean/max/std fitness, best
                          genes, the best's scenario outcomes (best_reached, best_fell: of its K
                          scenarios, how many reached the end, how many fell), wall seconds
@@ -22,17 +23,15 @@ from __future__ import annotations
 
 import csv
 import io
-import sys
 from pathlib import Path
 
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
 from evolve.evaluation.fitness import EvalSpec
+from evolve.ga import run_versions
 from evolve.ga.checkpoint import GAState
 from evolve.ga.toolbox import logbook_header
 from evolve.records.atomicio import atomic_write, jsonable, write_json
-from evolve.records.provenance import versions
 
-VERSIONS_FILE = "versions.json"
 LOGBOOK_FILE = "logbook.csv"
 HALL_OF_FAME_FILE = "hall_of_fame.json"
 BEST_FILE = "best.json"
@@ -40,13 +39,10 @@ FITNESS_FIGURE = "fitness.png"
 
 
 def write_run_files(run_dir: Path, config: RunConfig) -> None:
-    """config.yaml and versions.json of a new run."""
+    """config.yaml and versions.json (:mod:`evolve.ga.run_versions`) of a new run."""
     run_dir = Path(run_dir)
     atomic_write(run_dir / RUN_CONFIG_FILE, config.to_yaml())
-    write_json(
-        run_dir / VERSIONS_FILE,
-        {**versions(), "config_fingerprint": config.fingerprint(), "command": sys.argv},
-    )
+    run_versions.write_start(run_dir, config)
 
 
 def _entry(ind, spec: EvalSpec, rank: int | None = None) -> dict:

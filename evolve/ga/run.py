@@ -36,7 +36,7 @@ from evolve.config.schema import RunConfig
 from evolve.evaluation import backends, fitness
 from evolve.evaluation.fitness import EvalResult, EvalSpec
 from evolve.evaluation.scenarios import outcome_counts
-from evolve.ga import toolbox
+from evolve.ga import run_versions, toolbox
 from evolve.ga.checkpoint import GAState, Resume, save_checkpoint
 from evolve.ga.outputs import write_outputs, write_run_files
 from evolve.ga.progress import print_progress, progress_line
@@ -219,6 +219,7 @@ def resume(
         write_outputs(run_dir, config, spec, state, point.versions)
         return state
     progress(f"resuming {run_dir} after generation {state.generation}/{generations}")
+    run_versions.record_resume(run_dir, state.generation, point.versions, point.disagreed)
     return _execute(config, spec, run_dir, state, backend, stop_after, progress)
 
 
