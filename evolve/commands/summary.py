@@ -16,7 +16,10 @@ from evolve.config.yamlio import read_config_file
 from evolve.evaluation.scenarios import outcome_counts
 from evolve.ga.best import BestSummary, read_best
 from evolve.ga.outputs import BEST_FILE, LOGBOOK_FILE
+from evolve.records.safejson import MB, FileTooLarge, read_capped
 
+#: the largest logbook.csv show reads (a generation's row is about 200 bytes)
+LOGBOOK_LIMIT_BYTES = 64 * MB
 #: the logbook's column that every row fills with a number
 _NUMERIC = ("gen",)
 
@@ -26,11 +29,11 @@ def read_logbook(path: Path, source: str = "show") -> list[dict[str, Any]]:
     the file and line of a row that is not the logbook's (truncated, or another file's)."""
     path = Path(path)
     try:
-        data = path.read_bytes()
+        data = read_capped(path, LOGBOOK_LIMIT_BYTES, f"a {LOGBOOK_FILE}")
         lines = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
     except OSError as exc:
         raise ConfigError([f"{path}: cannot be read ({exc.strerror or exc})"], source) from None
-    except (UnicodeDecodeError, csv.Error) as exc:
+    except (UnicodeDecodeError, csv.Error, FileTooLarge) as exc:
         raise ConfigError([f"{path}: not a logbook.csv of evolve ({exc})"], source) from None
     if data and not data.endswith(b"\n"):  # evolve ends every line, the last too
         raise ConfigError([f"{path}: ends in the middle of line {len(lines)} (truncated)"], source)

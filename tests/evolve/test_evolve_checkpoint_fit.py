@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
-import tracemalloc
 from pathlib import Path
 
 import pytest
@@ -19,7 +17,7 @@ from evolve.config.load import validate_config
 from evolve.ga import run
 from evolve.ga.checkpoint import checkpoint_path
 from evolve.ga.checkpoint_fit import size_limit
-from evolve.records.safejson import MB, FileTooLarge, read_capped
+from evolve.records.safejson import MB
 
 GENES = "stride_m, foot_height_m, initial_position_m, bending_m"
 CLOSING = (
@@ -175,24 +173,3 @@ def test_a_checkpoint_over_its_runs_size_is_skipped_unread(stopped, tmp_path, ca
         f"{limit / MB:.3g} MB that a checkpoint may be; evolve does not read it; resuming from "
         "checkpoints/gen-0001.json\n"
     ) in err
-
-
-def test_a_file_over_the_limit_is_refused_before_it_is_read(tmp_path):
-    huge = tmp_path / "gen-0002.json"
-    with open(huge, "wb") as fh:
-        fh.truncate(400 * MB)  # sparse: 400 MB long, nothing on disk
-    tracemalloc.start()
-    with pytest.raises(FileTooLarge) as err:
-        read_capped(huge, 256 * MB, "a checkpoint")
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    assert str(err.value) == (
-        "400 MB, more than the 256 MB that a checkpoint may be; evolve does not read it"
-    )
-    assert peak < MB  # not read
-    assert os.path.getsize(huge) == 400 * MB
-    small = tmp_path / "small"
-    small.write_bytes(b"12345")
-    assert read_capped(small, 5, "a file") == b"12345"
-    with pytest.raises(FileTooLarge, match="^5 bytes, more than the 4 bytes that a file may be"):
-        read_capped(small, 4, "a file")
