@@ -333,4 +333,10 @@ def test_no_command_unpickles_a_planted_checkpoint(reference, tmp_path, capsys):
     assert cli.main(["show", str(run_dir)]) == 0
     assert cli.main(["resume", str(run_dir)]) == 2  # a pickle newer than every JSON: refused
     assert "the run's checkpoints are pickles" in capsys.readouterr().err
+    assert cli.main(["evaluate", str(run_dir), "--courses", "1", "--workers", "1"]) == 0
+    # no command converts pickles any more (evolve convert, resume --trust-pickle: removed)
+    for argv in (["convert", str(run_dir)], ["resume", str(run_dir), "--trust-pickle"]):
+        with pytest.raises(SystemExit) as err:
+            cli.main(argv)
+        assert err.value.code == 2
     assert not marker.exists()
