@@ -276,8 +276,10 @@ def _continued_note(chosen: Path, generation: int, config: RunConfig, changed: d
     """What to tell a user whose run continues under other result-deciding versions."""
     was = ", ".join(f"{k} {a}" for k, (a, _) in changed.items())
     now = ", ".join(f"{k} {b}" for k, (_, b) in changed.items())
+    before = run_versions.span(1, generation)
+    after = run_versions.span(generation + 1, config.ga.generations)
     return (
-        f"--force: generations 1-{generation} were computed with {was} ({chosen}); generations "
-        f"{generation + 1}-{config.ga.generations} run under {now}, so the run's results mix "
-        f"both; {run_versions.VERSIONS_FILE} records which generations ran under which"
+        f"--force: {chosen} ({before}) was computed with {was}; {after} are run under {now}, "
+        f"so the run's results mix both; {run_versions.VERSIONS_FILE} records which generations "
+        "ran under which"
     )

@@ -30,6 +30,11 @@ VERSIONS_FILE = "versions.json"
 LIMIT_BYTES = 1 * MB
 
 
+def span(first: int, last: int) -> str:
+    """ "generation 1" or "generations 1-2"."""
+    return f"generation {first}" if first == last else f"generations {first}-{last}"
+
+
 def write_start(run_dir: Path, config: RunConfig) -> None:
     """versions.json of a new run: the versions now, the config's fingerprint, the command."""
     write_json(
@@ -82,7 +87,7 @@ def disagreement_issue(path: Path, generation: int, checkpoint: Path, differ: di
     said = ", ".join(f"{k} {a}" for k, (a, _) in differ.items())
     real = ", ".join(f"{k} {b}" for k, (_, b) in differ.items())
     return (
-        f"{path}: says generations 1-{generation} ran under {said}, but {checkpoint.name} was "
+        f"{path}: says {span(1, generation)} ran under {said}, but {checkpoint.name} was "
         f"computed with {real} (versions.json was edited, or is another run's)"
     )
 

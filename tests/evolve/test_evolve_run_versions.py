@@ -94,9 +94,9 @@ def test_a_run_continued_under_other_versions_says_so_and_records_it(run_dir, ca
     with pytest.raises(ConfigError, match=r"other package versions \(deap .* -> now 0\.9\)"):
         prepare_resume(run_dir)
     note = (
-        f"--force: generations 1-2 were computed with deap {real['deap']} "
-        "(checkpoints/gen-0002.json); generations 3-4 run under deap 0.9, so the run's results "
-        "mix both; versions.json records which generations ran under which"
+        f"--force: checkpoints/gen-0002.json (generations 1-2) was computed with deap "
+        f"{real['deap']}; generations 3-4 are run under deap 0.9, so the run's results mix both; "
+        "versions.json records which generations ran under which"
     )
     assert prepare_resume(run_dir, force=True).notes == (note,)
     code, err = resume(capsys, run_dir, "--force")
