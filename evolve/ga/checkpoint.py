@@ -258,8 +258,8 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
         for e in skipped
     ]
     notes += [f"{issue}; --force: it keeps what it says, beside the checkpoint's"] if issue else []
-    notes += [_continued_note(chosen, generation, config, changed)] if changed else []
-    notes += [] if record else [f"{run_versions.VERSIONS_FILE} is missing; it is written again"]
+    if generation < config.ga.generations:  # generations to run: versions.json gets an entry
+        notes += run_versions.continuation_notes(chosen, generation, config, changed, record)
     notes += remove_interrupted_writes(run_dir)
     return Resume(
         run_dir,
@@ -269,17 +269,4 @@ def prepare_resume(run_dir: str | Path, force: bool = False, **runtime: Any) -> 
         path,
         tuple(notes),
         disagreed,
-    )
-
-
-def _continued_note(chosen: Path, generation: int, config: RunConfig, changed: dict) -> str:
-    """What to tell a user whose run continues under other result-deciding versions."""
-    was = ", ".join(f"{k} {a}" for k, (a, _) in changed.items())
-    now = ", ".join(f"{k} {b}" for k, (_, b) in changed.items())
-    before = run_versions.span(1, generation)
-    after = run_versions.span(generation + 1, config.ga.generations)
-    return (
-        f"--force: {chosen} ({before}) was computed with {was}; {after} are run under {now}, "
-        f"so the run's results mix both; {run_versions.VERSIONS_FILE} records which generations "
-        "ran under which"
     )

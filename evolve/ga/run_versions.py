@@ -92,6 +92,27 @@ def disagreement_issue(path: Path, generation: int, checkpoint: Path, differ: di
     )
 
 
+def continuation_notes(
+    chosen: Path, generation: int, config: RunConfig, changed: dict, record: dict | None
+) -> list[str]:
+    """What to tell a user whose run continues after ``generation`` from the checkpoint
+    ``chosen``: that its generations mix versions (``changed``: key -> (then, now), --force),
+    that its versions.json is missing (``record`` None) and is written again."""
+    notes = []
+    if changed:
+        was = ", ".join(f"{k} {a}" for k, (a, _) in changed.items())
+        now = ", ".join(f"{k} {b}" for k, (_, b) in changed.items())
+        before, after = span(1, generation), span(generation + 1, config.ga.generations)
+        notes.append(
+            f"--force: {chosen} ({before}) was computed with {was}; {after} are run under "
+            f"{now}, so the run's results mix both; {VERSIONS_FILE} records which generations "
+            "ran under which"
+        )
+    if record is None:
+        notes.append(f"{VERSIONS_FILE} is missing; it is written again")
+    return notes
+
+
 def record_resume(
     run_dir: Path, generation: int, checkpoint: dict[str, str], disagreed: dict
 ) -> None:
