@@ -9,7 +9,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from evolve.commands.tables import format_records
+from evolve.commands.tables import format_records, format_table
 from evolve.config.errors import ConfigError
 from evolve.config.schema import RUN_CONFIG_FILE
 from evolve.config.yamlio import read_config_file
@@ -138,9 +138,7 @@ def scenario_table(scenarios: Sequence[Mapping[str, Any]], fitness_key: str) -> 
 
 
 def format_score(score: Mapping[str, Any]) -> str:
-    """An Eq (4) breakdown, one indented "name value" line per term (None terms left out)."""
-    return "\n".join(
-        f"  {k:<14} {v:.6g}" if isinstance(v, float) else f"  {k:<14} {v}"
-        for k, v in score.items()
-        if v is not None
-    )
+    """An Eq (4) breakdown, one indented "name value" line per term (None terms left out), the
+    values right-aligned in one column however long the names."""
+    rows = [(k, v) for k, v in score.items() if v is not None]
+    return format_table(None, rows, align="lr", indent="  ")

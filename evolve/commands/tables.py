@@ -1,5 +1,6 @@
-"""Tables for people: one formatter, plain text (``evolve show``, ``evolve bench``) or markdown
-(``evolve reproduce``'s report.md).
+"""Tables for people: one formatter, plain text (``evolve show``, ``replay``, ``evaluate``,
+``bench``, the score breakdowns, ``reproduce``'s claims) or markdown (``evolve reproduce``'s
+report.md, evaluate.md).
 
 :func:`format_table` turns a header and rows of values into text; how a value becomes a cell is
 the ``cell`` function (by default :func:`text_cell` for plain text, :func:`markdown_cell` for
@@ -33,12 +34,14 @@ def format_table(
     markdown: bool = False,
     align: str | None = None,
     cell: Callable[[Any], str] | None = None,
+    indent: str = "",
 ) -> str:
     """``rows`` under ``header`` as a table.
 
     Plain text: columns padded to their widest cell, two spaces apart, the header (if any)
-    underlined with dashes; ``align`` has one letter per column, "l" or "r" (default: all right).
-    Markdown: a pipe table (a header is required; no padding, ``align`` ignored)."""
+    underlined with dashes, every line after ``indent``; ``align`` has one letter per column,
+    "l" or "r" (default: all right). Markdown: a pipe table (a header is required; no padding,
+    ``align`` and ``indent`` ignored)."""
     cell = cell or (markdown_cell if markdown else text_cell)
     body = [[cell(v) for v in row] for row in rows]
     if markdown:
@@ -55,12 +58,13 @@ def format_table(
     ]
 
     def line(cells: Sequence[str]) -> str:
-        return "  ".join(
+        padded = (
             c.ljust(w) if a == "l" else c.rjust(w)
             for c, w, a in zip(cells, widths, align, strict=True)
         )
+        return indent + "  ".join(padded)
 
-    lines = [] if head is None else [line(head), "  ".join("-" * w for w in widths)]
+    lines = [] if head is None else [line(head), indent + "  ".join("-" * w for w in widths)]
     lines += [line(row) for row in body]
     return "\n".join(lines)
 

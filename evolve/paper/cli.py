@@ -29,6 +29,7 @@ import argparse
 import time
 from pathlib import Path
 
+from evolve.commands.tables import format_table
 from evolve.config.errors import ConfigError
 from evolve.paper.jobs import Settings
 from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
@@ -100,8 +101,8 @@ def main(args: argparse.Namespace) -> int:
         f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
         f"{results['meta']['wall_s'] / 60:.1f} min"
     )
-    for claim in results["claims"]:
-        print(f"  {claim['verdict']:>15}  {claim['claim']}")
+    claims = [(claim["verdict"], claim["claim"]) for claim in results["claims"]]
+    print(format_table(None, claims, align="rl", indent="  "))
     _print_weights(results["weights"])
     return 0
 

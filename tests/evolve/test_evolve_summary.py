@@ -41,8 +41,8 @@ def test_read_logbook_turns_cells_into_numbers(tmp_path):
 
 def test_format_score_leaves_out_missing_terms():
     assert format_score({"S_t": 1.5, "V1": None, "fell": False}).splitlines() == [
-        "  S_t            1.5",
-        "  fell           False",
+        "  S_t     1.5",
+        "  fell  False",
     ]
 
 
