@@ -117,25 +117,25 @@ def _check_backend(name: str) -> str:
 SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 _ADDRESS_RE = re.compile(
     r"(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+)"
-    r"(?::(?P<port>[0-9]{1,5}))?"
+    r":(?P<port>[0-9]{1,5})"
 )
 
 
 def _check_scheduler(value: Any) -> str | None:
-    """A dask.distributed scheduler address ("tcp://host:8786", "host:8786"); "local" and None
-    mean a LocalCluster on this machine."""
+    """A dask.distributed scheduler address ("tcp://host:8786", "host:8786": the port is needed,
+    dask's client has no default one); "local" and None mean a LocalCluster on this machine."""
     if value is None or value == "local":
         return None
     match = _ADDRESS_RE.fullmatch(value) if isinstance(value, str) else None
     if (
         match is None
         or (match["scheme"] or "tcp") not in SCHEDULER_SCHEMES
-        or not 0 < int(match["port"] or 8786) < 65536
+        or not 0 < int(match["port"]) < 65536
     ):
         raise ValueError(
             f"not a scheduler address: allowed [{'|'.join(SCHEDULER_SCHEMES)}://]"
-            "host[:port], e.g. tcp://10.0.0.5:8786, or null / 'local' for a "
-            "LocalCluster on this machine"
+            "host:port (the port is required, 1-65535), e.g. tcp://10.0.0.5:8786, or null / "
+            "'local' for a LocalCluster on this machine"
         )
     return value
 

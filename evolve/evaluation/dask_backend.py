@@ -54,6 +54,7 @@ import dask
 from dask.utils import funcname
 from distributed import Client, LocalCluster, WorkerPlugin, get_worker
 from distributed import TimeoutError as DaskTimeoutError
+from distributed.comm.addressing import get_address_host_port
 from distributed.scheduler import KilledWorker
 
 from evolve.evaluation import workers
@@ -224,12 +225,25 @@ class DaskBackend(Backend):
         return Client(self.cluster, set_as_default=False)
 
     def _connect(self) -> Client:
+        try:  # before a Client is made: a Client that fails to start prints a traceback as it goes
+            get_address_host_port(self.scheduler)
+        except ValueError as exc:
+            raise BackendStartError(
+                f"cannot connect to the Dask scheduler at {self.scheduler}: {exc}; give "
+                "[scheme://]host:port, e.g. tcp://10.0.0.5:8786"
+            ) from None
+        start = time.monotonic()
         try:
             return Client(self.scheduler, timeout=self.connect_timeout_s, set_as_default=False)
         except Exception as exc:  # noqa: BLE001 - whatever the reason, the user must act
+            waited = time.monotonic() - start
+            if waited >= self.connect_timeout_s:  # what the message says is what happened
+                how = f"within {self.connect_timeout_s:g} s"
+            else:
+                how = f"after {waited:.1f} s"  # it failed sooner than the limit
             raise BackendStartError(
-                f"cannot reach the Dask scheduler at {self.scheduler} within "
-                f"{self.connect_timeout_s:g} s ({type(exc).__name__}: {exc}); start one there "
+                f"cannot reach the Dask scheduler at {self.scheduler} {how} "
+                f"({type(exc).__name__}: {exc}); start one there "
                 f"(`dask scheduler`, workers: `dask worker {self.scheduler} --nthreads 1`), "
                 "or leave the scheduler unset for a LocalCluster on this machine"
             ) from None

@@ -159,7 +159,6 @@ def test_a_scheduler_needs_the_dask_backend(tmp_path, capsys):
         ("tcp://10.0.0.5:8786", "tcp://10.0.0.5:8786"),
         ("node7:8786", "node7:8786"),
         ("tls://[::1]:8786", "tls://[::1]:8786"),
-        ("tcp://scheduler", "tcp://scheduler"),
         ("local", None),
         (None, None),
     ],
@@ -173,7 +172,8 @@ def test_scheduler_addresses_accepted(given, stored):
 
 @requires_dask
 @pytest.mark.parametrize(
-    "address", ["tcp:/host:8786", "http://host:8786", "host:99999", "two words:1", 8786]
+    "address",
+    ["tcp:/host:8786", "http://host:8786", "host:99999", "two words:1", 8786, "tcp://scheduler"],
 )
 def test_bad_scheduler_addresses_are_refused_with_what_is_allowed(address):
     with pytest.raises(ConfigError) as info:
