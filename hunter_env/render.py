@@ -3,21 +3,20 @@ side camera that tracks the trunk.
 
 The viewer is a listener of the simulation (``sim.add_listener(viewer)``): it syncs after control
 steps, about 60 times per simulated second, paced to real time. Where it cannot open a window
-(:func:`viewer_unavailable`), :class:`HumanViewer` raises :class:`NoDisplayError` as the env is
-made, instead of the viewer ending the process ("could not initialize GLFW", exit 1).
+(:func:`hunter_env.display.viewer_unavailable`: no display, headless GL, or a display that
+cannot be opened), :class:`HumanViewer` raises :class:`NoDisplayError` as the env is made,
+instead of the viewer ending the process ("could not initialize GLFW", exit 1).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import sys
 import time
-from collections.abc import Mapping
 
 import mujoco
 import numpy as np
 
+from hunter_env.display import viewer_unavailable
 from hunter_env.simulation import HunterSim
 
 
@@ -47,27 +46,8 @@ class FrameRenderer:
         self._renderer.close()
 
 
-#: the MUJOCO_GL values that select offscreen OpenGL, without a window
-HEADLESS_GL = ("egl", "osmesa")
-
-
 class NoDisplayError(RuntimeError):
     """``render_mode="human"`` where no window can be opened."""
-
-
-def viewer_unavailable(
-    environ: Mapping[str, str] = os.environ, platform: str = sys.platform
-) -> str | None:
-    """Why the MuJoCo viewer cannot open a window here, or None: MUJOCO_GL selects headless
-    rendering, or (Linux) neither DISPLAY nor WAYLAND_DISPLAY is set."""
-    gl = environ.get("MUJOCO_GL", "").strip().lower()
-    if gl in HEADLESS_GL:
-        return f"MUJOCO_GL={gl} selects headless rendering, and the viewer needs a window"
-    if platform.startswith("linux") and not (
-        environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY")
-    ):
-        return "there is no display (neither DISPLAY nor WAYLAND_DISPLAY is set)"
-    return None
 
 
 class HumanViewer:

@@ -126,6 +126,11 @@ def test_human_mode_syncs_a_viewer_paced_to_real_time(monkeypatch):
 
 
 # -- no display -----------------------------------------------------------------------------------
+def display_opens(environ) -> None:
+    """The probe of a display that opens (a display that does not: the dead_display case)."""
+    return None
+
+
 @pytest.mark.parametrize(
     "environ, platform, expected",
     [
@@ -140,7 +145,7 @@ def test_human_mode_syncs_a_viewer_paced_to_real_time(monkeypatch):
     ],
 )
 def test_viewer_unavailable(environ, platform, expected):
-    reason = hunter_env.render.viewer_unavailable(environ, platform)
+    reason = hunter_env.render.viewer_unavailable(environ, platform, probe=display_opens)
     assert reason == expected if expected is None else reason.startswith(expected)
 
 
@@ -163,12 +168,14 @@ print("alive")
 """
 
 
-@pytest.mark.parametrize("gl", [None, "egl"])
+@pytest.mark.parametrize("gl", [None, "egl", "dead_display"])
 def test_human_mode_without_a_display_raises_instead_of_ending_the_process(gl):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env.pop("MUJOCO_GL", None)
-    if gl:
+    if gl == "egl":
         env.update(MUJOCO_GL=gl, DISPLAY=":0")  # a display, but headless GL asked for
+    elif gl == "dead_display":
+        env.update(DISPLAY=":9371")  # set, but no X server listens there
     proc = subprocess.run(
         [sys.executable, "-c", HEADLESS_SCRIPT],
         env=env,
@@ -179,7 +186,11 @@ def test_human_mode_without_a_display_raises_instead_of_ending_the_process(gl):
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[-2:] == ["check_env: NoDisplayError", "alive"]
-    why = "MUJOCO_GL=egl selects headless rendering" if gl else "there is no display"
+    why = {
+        None: "there is no display",
+        "egl": "MUJOCO_GL=egl selects headless rendering",
+        "dead_display": "the display (DISPLAY=':9371') cannot be opened (X11: Failed to open",
+    }[gl]
     assert lines[0].startswith(f"make: render_mode='human' opens the MuJoCo viewer, but {why}")
     assert "check_env(env, skip_render_check=True)" in lines[0]
     assert "could not initialize GLFW" not in proc.stderr
