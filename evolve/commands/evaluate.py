@@ -60,6 +60,9 @@ from hunter_env.names import ACTION_NAMES
 
 DEFAULT_COURSES = ("slope1", "slope2")
 DEFAULT_EPISODES = 50
+#: the most variants per course --courses allows: each gait's episodes are held in memory (a
+#: few kB each) and take about a second of a core each, so 10000 is hours of work on a cluster
+MAX_EPISODES = 10_000
 OUT_DIR = "evaluate"
 JSON_FILE, MARKDOWN_FILE, FIGURE_FILE = "evaluate.json", "evaluate.md", "evaluate.png"
 #: the score key of the table (Eq (4)'s total)
@@ -92,10 +95,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("path", help="a run directory or a best.json")
     p.add_argument(
         "--courses",
-        type=argument_type(Int(1)),
+        type=argument_type(Int(1, MAX_EPISODES)),
         default=DEFAULT_EPISODES,
         metavar="N",
-        help=f"randomized variants per course (default {DEFAULT_EPISODES})",
+        help=f"randomized variants per course (default {DEFAULT_EPISODES}, at most {MAX_EPISODES})",
     )
     p.add_argument(
         "--seed",
