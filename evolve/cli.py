@@ -12,7 +12,9 @@
 CONFIG is a YAML file or the name of a bundled config (:mod:`evolve.config.bundled`). Exit codes: 0
 success; 2 bad input (config, arguments, run directory, a Dask scheduler that cannot be reached,
 a path that cannot be created or written: "cannot create/write PATH: reason"); 1 an unexpected
-error; 130 interrupted (Ctrl-C or SIGTERM; the run can be resumed).
+error; 130 interrupted (Ctrl-C or SIGTERM; the run can be resumed); 141 the reader of stdout has
+gone (``evolve show RUN | head -1``: 128 + SIGPIPE, as the shell reports for ``cat``; the files
+were written, the output stops quietly).
 
 Every subcommand is registered here: its name, help and arguments, and the handler
 ``fn(args) -> int`` that runs it (raising ``ConfigError`` for bad input): run, resume, replay and
@@ -36,6 +38,8 @@ from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, Confi
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation.backends import BackendStartError, WorkerCrashError
 from evolve.ga.run import RunError
+from evolve.records import streams
+from evolve.records.streams import EXIT_READER_GONE, ReaderGone
 
 
 # -- bench and reproduce: implemented elsewhere, imported when chosen ----------------------------
@@ -196,7 +200,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         prog="evolve",
         description="Tune HUNTER's gait with a genetic algorithm (DEAP) on the "
         "Gymnasium env, in parallel, resumably.",
-        epilog="exit codes: 0 success, 2 bad input, 1 unexpected error, 130 interrupted",
+        epilog="exit codes: 0 success, 2 bad input, 1 unexpected error, 130 interrupted, "
+        "141 stdout's reader has gone",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_run(sub)
@@ -214,31 +219,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser(argv).parse_args(argv)
     try:
         return int(args.handler(args))
+    except ReaderGone:  # `evolve show RUN | head -1`: the Unix way, quietly
+        return EXIT_READER_GONE
     except ConfigError as exc:
-        print(f"evolve: {exc}", file=sys.stderr)
+        streams.problem(f"evolve: {exc}")
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("\ninterrupted", file=sys.stderr)
+        streams.problem("\ninterrupted")
         return EXIT_INTERRUPTED
     except BackendStartError as exc:  # e.g. an unreachable scheduler: bad input
-        print(f"evolve: {exc}", file=sys.stderr)
+        streams.problem(f"evolve: {exc}")
         return EXIT_USAGE
     except (RunError, WorkerCrashError) as exc:
-        print(f"evolve: {exc}", file=sys.stderr)
+        streams.problem(f"evolve: {exc}")
         return EXIT_ERROR
     except OSError as exc:
         if exc.filename is None:  # not about a file: unexpected
             return _unexpected(exc)
         # a path that cannot be created or written (under a regular file, read-only, disk full)
-        print(f"evolve: {runs.cannot_write(exc)}", file=sys.stderr)
+        streams.problem(f"evolve: {runs.cannot_write(exc)}")
         return EXIT_USAGE
     except Exception as exc:  # noqa: BLE001 - the last line of defence: say what, exit 1
         return _unexpected(exc)
 
 
 def _unexpected(exc: BaseException) -> int:
-    traceback.print_exc()
-    print(f"evolve: unexpected error: {type(exc).__name__}: {exc}", file=sys.stderr)
+    streams.problem("".join(traceback.format_exception(exc)).rstrip("\n"))
+    streams.problem(f"evolve: unexpected error: {type(exc).__name__}: {exc}")
     return EXIT_ERROR
 
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -53,8 +52,10 @@ from evolve.evaluation.scenarios import (
 from evolve.evaluation.workers import env_key
 from evolve.ga.best import read_best as read_best_file
 from evolve.ga.outputs import BEST_FILE
-from evolve.ga.progress import format_duration
-from evolve.records.atomicio import atomic_write, jsonable, write_json
+from evolve.ga.progress import Meter
+from evolve.records import streams
+from evolve.records.atomicio import atomic_write, check_writable, jsonable, write_json
+from evolve.records.streams import output
 from hunter_env.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES
 
@@ -286,10 +287,11 @@ def run_episodes(
     backend: backends.Backend, spec: HeldOutSpec, items: list, progress=None
 ) -> list[fitness.EvalResult]:
     """The items' episodes on ``backend``, in chunks of a few per worker so that progress shows
-    as episodes complete; lost ones get the failure fitness."""
+    (to ``progress``, a :class:`~evolve.ga.progress.Meter` sink) as episodes complete; lost ones
+    get the failure fitness."""
     chunk = max(1, 4 * backend.workers)
     results: list[fitness.EvalResult] = []
-    start = time.perf_counter()
+    meter = Meter("evaluate", len(items), "episodes", sink=progress)
     for first in range(0, len(items), chunk):
         results += backend.map(
             partial(fitness.evaluate_action, spec),
@@ -297,12 +299,7 @@ def run_episodes(
             on_lost=partial(fitness.lost_result, spec),
         )
         if progress is not None:
-            elapsed = time.perf_counter() - start
-            left = elapsed / len(results) * (len(items) - len(results))
-            progress(
-                f"evaluate: {len(results)}/{len(items)} episodes  elapsed "
-                f"{format_duration(elapsed)}  left ~{format_duration(left)}"
-            )
+            meter.update(len(results))
     return results
 
 
@@ -367,15 +364,11 @@ def evaluate_gaits(
     }
 
 
-def _stderr(line: str) -> None:
-    print(line, file=sys.stderr, flush=True)
-
-
 def main(args: argparse.Namespace) -> int:
     best = read_best(Path(args.path))
     out_dir = Path(args.out) if args.out else Path(best["file"]).parent / OUT_DIR
-    result = evaluate_gaits(best, args, progress=_stderr)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    check_writable(out_dir)  # before the episodes: a read-only or full --out fails now
+    result = evaluate_gaits(best, args, progress=streams.problem)
     write_json(out_dir / JSON_FILE, result)
     text = tables(result["summary"], markdown=False)
     source = "the run's" if result["randomize_from"] == "run" else "the default"
@@ -388,9 +381,9 @@ def main(args: argparse.Namespace) -> int:
     atomic_write(out_dir / MARKDOWN_FILE, f"{about}\n\n{tables(result['summary'], True)}")
     plot_evaluate(result["summary"], result["episodes"], out_dir / FIGURE_FILE)
     if args.json:
-        print(json.dumps(jsonable(result), indent=2, allow_nan=False))  # evaluate.json's text
+        output(json.dumps(jsonable(result), indent=2, allow_nan=False))  # evaluate.json's text
     else:
-        print(f"{about}\n\n{text}")
+        output(f"{about}\n\n{text}")
         for name in (JSON_FILE, MARKDOWN_FILE, FIGURE_FILE):
-            print(f"wrote {out_dir / name}")
+            output(f"wrote {out_dir / name}")
     return EXIT_OK

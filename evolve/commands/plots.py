@@ -10,12 +10,14 @@
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
+from evolve.records.atomicio import atomic_write
 from hunter_env.names import LEGS
 
 
@@ -42,6 +44,17 @@ def pyplot():
     return plt
 
 
+def save_figure(fig, path: Path, dpi: int) -> None:
+    """``fig`` into ``path`` (its format from the suffix) whole or not at all (a full disk leaves
+    no empty or cut PNG: :func:`~evolve.records.atomicio.atomic_write`), then closed."""
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")
+    finally:
+        pyplot().close(fig)
+    atomic_write(Path(path), buffer.getvalue())
+
+
 def plot_fitness(rows: Sequence[Mapping[str, Any]], path: Path, fitness_key: str = "S_t") -> None:
     """Best and mean fitness per generation (min-max band shaded); ``rows`` are logbook rows."""
     plt = pyplot()
@@ -64,8 +77,7 @@ def plot_fitness(rows: Sequence[Mapping[str, Any]], path: Path, fitness_key: str
     ax.grid(alpha=0.3)
     if rows:
         ax.legend()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 # -- one replayed episode ------------------------------------------------------------------------
@@ -81,8 +93,7 @@ def plot_body_angles(trace: EpisodeTrace, path: Path, title: str = "") -> None:
     ax.set_title(title or "body angles")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def plot_foot_trajectory(trace: EpisodeTrace, path: Path, title: str = "") -> None:
@@ -108,8 +119,7 @@ def plot_foot_trajectory(trace: EpisodeTrace, path: Path, title: str = "") -> No
         ax.legend(fontsize="small")
     if title:
         fig.suptitle(title)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 # -- the reproduction's figures ------------------------------------------------------------------
@@ -128,8 +138,7 @@ def plot_angles(runs: Sequence[Mapping[str, Any]], path: Path, title: str) -> No
     axes[-1].set_xlabel("time (s)")
     axes[0].legend(fontsize=8, ncol=2)
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, dpi=90)
 
 
 def plot_xy(
@@ -150,8 +159,7 @@ def plot_xy(
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, dpi=90)
 
 
 # -- evolve evaluate -----------------------------------------------------------------------------
@@ -195,8 +203,7 @@ def plot_evaluate(
         ax.grid(alpha=0.3, axis="y")
     if gaits:
         ax_bar.legend(fontsize="small")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 # -- the weight study of evolve reproduce ----------------------------------------------------------
@@ -244,5 +251,4 @@ def plot_weight_study(
     ax_sc.legend(fontsize=8)
     for ax in (ax_w, ax_sc):
         ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, dpi=90)

@@ -12,7 +12,8 @@ control step and changes nothing.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import os
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,10 @@ from evolve.config.envs import make_env
 from evolve.evaluation.fitness import EvalResult, recorded_gait, run_episode
 from evolve.evaluation.scenarios import Scenario, make_scenarios
 from evolve.ga.best import read_best
+from evolve.ga.progress import Meter
+
+#: how often a replay shows its progress (s): a short one shows none
+PROGRESS_EVERY_S = 2.0
 
 
 @dataclass
@@ -68,6 +73,27 @@ class Recorder:
         trace.trunk_x.append(sim.trunk_x)
         if every and len(trace.time_s) % every == 1 % every:
             trace.frames.append(self._env.render())
+
+
+class EpisodeProgress:
+    """A listener that shows an episode's progress in simulated seconds, every
+    :data:`PROGRESS_EVERY_S` (a :class:`~evolve.ga.progress.Meter`): the episode's length is at
+    most ``limit_steps`` env steps of one gait cycle each (``render_fps`` steps per second)."""
+
+    def __init__(self, limit_steps: int, sink: Callable[[str], None]) -> None:
+        self.limit_steps, self.sink = limit_steps, sink
+        self.meter: Meter | None = None
+
+    def install(self, env) -> None:
+        """``on_reset`` hook (after the reset: the gait period, hence a step's length, is set)."""
+        unwrapped = env.unwrapped
+        limit_s = round(self.limit_steps / unwrapped.metadata["render_fps"], 1)
+        self.meter = Meter("replay", limit_s, "simulated s (at most)", PROGRESS_EVERY_S, self.sink)
+        unwrapped.sim.add_listener(self)
+
+    def on_control_step(self, sim) -> None:
+        assert self.meter is not None
+        self.meter.update(round(sim.time, 1))
 
 
 @dataclass
@@ -121,9 +147,11 @@ def replay(
     viewer: bool = False,
     max_episode_steps: int | None = None,
     fps: float = 25.0,
+    progress: Callable[[str], None] | None = None,
 ) -> ReplayOutcome:
     """Run the genome of ``best`` (best.json data) again on scenario 0 (or its randomization on
-    ``course``), record it, write the plots."""
+    ``course``), record it, write the plots; ``progress``: where to show its progress
+    (:class:`EpisodeProgress`), None for nowhere."""
     env_cfg = best["env"]
     scenario, stored = scenario_zero(best, course)
     kwargs = dict(scenario.env_kwargs)
@@ -137,6 +165,14 @@ def replay(
     frame_every = 0 if video is None else max(1, round(1.0 / (fps * control_dt)))
     recorder = Recorder(frame_every)
     action = np.array(list(best["action"].values()), dtype=np.float64)
+    limit = env.spec.max_episode_steps if env.spec is not None else None
+    shown = EpisodeProgress(limit, progress) if progress is not None and limit else None
+
+    def on_reset(env) -> None:
+        recorder.install(env)
+        if shown is not None:
+            shown.install(env)
+
     try:
         result = run_episode(
             env,
@@ -144,7 +180,7 @@ def replay(
             scenario.reset_seed,
             best["fitness_key"],
             float(best.get("failure_fitness", -1.0)),
-            on_reset=recorder.install,
+            on_reset=on_reset,
             options=None if (gait := recorded_gait(best)) is None else {"gait": gait},
         )
     finally:
@@ -161,11 +197,27 @@ def replay(
     plot_body_angles(recorder.trace, files[0], title)
     plot_foot_trajectory(recorder.trace, files[1], title)
     if video is not None:
-        import imageio.v2 as imageio  # optional, and only for a video
-
-        imageio.mimwrite(video, recorder.trace.frames, fps=1.0 / (frame_every * control_dt))
+        if progress is not None:
+            progress(f"replay: writing {video} ({len(recorder.trace.frames)} frames)")
+        write_video(Path(video), recorder.trace.frames, fps=1.0 / (frame_every * control_dt))
         files.append(Path(video))
     return ReplayOutcome(result, recorder.trace, files, stored, scenario)
+
+
+def write_video(path: Path, frames: Sequence[np.ndarray], fps: float) -> None:
+    """``frames`` as a video (its format from the suffix, .mp4 or .gif), whole or not at all: into
+    a temporary file beside ``path``, renamed over it once complete."""
+    import imageio.v2 as imageio  # optional, and only for a video
+
+    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        imageio.mimwrite(partial, frames, fps=fps)
+        os.replace(partial, path)
+    except BaseException as exc:
+        partial.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.filename is None:
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+        raise
 
 
 def fitness_matches(a: float | None, b: float | None) -> bool:

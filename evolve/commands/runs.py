@@ -14,7 +14,6 @@ import errno
 import logging
 import os
 import signal
-import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -41,14 +40,18 @@ from evolve.ga.outputs import FITNESS_FIGURE
 from evolve.ga.progress import print_progress
 from evolve.ga.run_dir import (
     LOCK_FILE,
+    check_started,
     check_unlocked,
-    first_missing,
+    never_started,
     new_run_dir,
-    remove_empty_dirs,
     run_lock,
     run_log,
 )
+from evolve.records import streams
+from evolve.records.atomicio import check_writable, first_missing, remove_empty_dirs
 from evolve.records.provenance import differences, result_versions
+from evolve.records.streams import output
+from hunter_env.display import viewer_unavailable
 
 
 @contextlib.contextmanager
@@ -66,9 +69,12 @@ def _sigterm_as_interrupt() -> Iterator[None]:
 
 
 def _interrupted(run_dir: Path) -> int:
+    if not (run_dir / RUN_CONFIG_FILE).is_file():  # the run directory is removed again
+        streams.problem("\ninterrupted before the run wrote its first file; nothing was saved")
+        return EXIT_INTERRUPTED
     found = list_checkpoints(run_dir)
     where = f"after generation {found[-1][0]}" if found else "before the first generation ended"
-    print(f"\ninterrupted {where}; continue with: evolve resume {run_dir}", file=sys.stderr)
+    streams.problem(f"\ninterrupted {where}; continue with: evolve resume {run_dir}")
     return EXIT_INTERRUPTED
 
 
@@ -127,10 +133,17 @@ def _writing_run(run_dir: Path) -> Iterator[None]:
         if exc.filename is None and exc.errno in _DISK_ERRNOS:
             exc.filename = str(run_dir)
         if exc.filename is not None:
-            found = list_checkpoints(run_dir)
-            done = f"generations 1-{found[-1][0]} are saved" if found else "nothing is saved yet"
-            exc.add_note(f"{done}; once fixed, continue with: evolve resume {run_dir}")
+            exc.add_note(_what_is_saved(run_dir))
         raise
+
+
+def _what_is_saved(run_dir: Path) -> str:
+    """What a run that stops now leaves, and how to go on once the cause is fixed."""
+    found = list_checkpoints(run_dir)
+    if not (run_dir / RUN_CONFIG_FILE).is_file():  # removed again (run_command)
+        return "nothing of the run was saved; once fixed, start it again"
+    done = f"generations 1-{found[-1][0]} are saved" if found else "nothing is saved yet"
+    return f"{done}; once fixed, continue with: evolve resume {run_dir}"
 
 
 # -- the commands ----------------------------------------------------------------------------------
@@ -161,24 +174,29 @@ def run_command(args: argparse.Namespace) -> int:
     )
     spec = EvalSpec.from_config(config)  # the run's one spec: the workers' and the loop's
     # --out is checked and the directory made before any worker starts; what was made for the
-    # run is removed again if the backend cannot start (e.g. an unreachable scheduler)
+    # run is removed again if the run stops before its first file is written (a backend that
+    # cannot start, e.g. an unreachable scheduler; a disk that is full)
     if args.out is not None and Path(args.out).is_dir():
         check_unlocked(args.out, "command line")  # another process runs there: say so
     created = first_missing(Path(args.out) if args.out is not None else Path(config.output_dir))
     run_dir = new_run_dir(config, args.out)
     if args.out is None and created is None:
         created = run_dir
+    try:
+        return _run(config, spec, run_dir)
+    finally:
+        if never_started(run_dir):  # the run dir was empty: leave it as it was
+            (run_dir / LOCK_FILE).unlink(missing_ok=True)
+            if created is not None:
+                remove_empty_dirs(run_dir, created)
+
+
+def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
+    """A new run in ``run_dir`` (made for it): lock it, start the backend, evolve, report."""
     started = False
     with run_lock(run_dir, "run"), _sigterm_as_interrupt(), _writing_run(run_dir):
         try:
-            with contextlib.ExitStack() as stack:
-                try:
-                    engine = stack.enter_context(backends.backend_for(config, spec))
-                except BaseException:  # the run dir was empty: leave it as it was
-                    (run_dir / LOCK_FILE).unlink()
-                    if created is not None:
-                        remove_empty_dirs(run_dir, created)
-                    raise
+            with backends.backend_for(config, spec) as engine:
                 started = True
                 print_progress(
                     f"{config.name}: {config.env.id}, {config.ga.generations} generations x "
@@ -197,6 +215,7 @@ def run_command(args: argparse.Namespace) -> int:
 
 def resume_command(args: argparse.Namespace) -> int:
     run_dir = Path(args.run_dir)
+    check_started(run_dir, "resume")
     with contextlib.ExitStack() as stack:
         if run_dir.is_dir():  # else prepare_resume says what it is not
             # before anything reads the run or removes its temporary files
@@ -260,23 +279,23 @@ def _start_again(none_yet: NoCheckpointYet) -> int:
 
 
 def replay_command(args: argparse.Namespace) -> int:
-    if args.video and not os.environ.get("DISPLAY"):
-        os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (before mujoco loads)
+    # before MuJoCo loads (it reads MUJOCO_GL once): can a window be opened here?
+    window = viewer_unavailable() if args.video or args.viewer else None
+    if args.video and window is not None:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # no usable display: headless rendering
     best, folder = load_best(Path(args.path))
-    if args.viewer:
-        from hunter_env.render import viewer_unavailable  # late: MUJOCO_GL is set above
-
-        reason = viewer_unavailable()
-        if reason is not None:
-            raise ConfigError(
-                [
-                    f"--viewer opens the MuJoCo viewer, but {reason}; run where a display is "
-                    "(or under xvfb-run), or write a video instead: --video FILE.mp4"
-                ],
-                "replay",
-            )
+    if args.viewer and window is not None:
+        raise ConfigError(
+            [
+                f"--viewer opens the MuJoCo viewer, but {window}; run where a display is "
+                "(or under xvfb-run), or write a video instead: --video FILE.mp4"
+            ],
+            "replay",
+        )
     out_dir = Path(args.out) if args.out else folder
-    out_dir.mkdir(parents=True, exist_ok=True)  # before the episode: an unwritable --out fails now
+    check_writable(out_dir)  # before the episode: an unwritable --out fails now
+    if args.video:
+        check_writable(Path(args.video).parent)
     kwargs = dict(best["env"].get("kwargs") or {})
     if args.course is not None:
         kwargs["course"] = args.course
@@ -291,37 +310,39 @@ def replay_command(args: argparse.Namespace) -> int:
         viewer=args.viewer,
         max_episode_steps=args.max_episode_steps,
         fps=args.fps,
+        progress=streams.problem,
     )
     res = outcome.result
     where = args.course or kwargs.get("course") or best["env"]["id"]
-    print(
+    output(
         f"replay of {best.get('run', '?')} best on {where}: {best['fitness_key']} = "
         f"{res.fitness:.6g} ({res.status}{': ' + res.reason if res.reason else ''}), "
         f"{res.steps} env steps, {len(outcome.trace)} control steps"
     )
-    print(format_score(res.score))
+    output(format_score(res.score))
     if outcome.stored_fitness is not None:
         same = fitness_matches(res.fitness, outcome.stored_fitness)
-        print(
+        output(
             f"best.json says {outcome.stored_fitness:.6g}: "
             + ("identical" if same else "DIFFERENT")
         )
         if not same:
             changed = differences(best.get("versions", {}), result_versions())
-            print(
+            output(
                 "  the code has changed since the run: "
                 + "; ".join(f"{k} {a} -> now {b}" for k, (a, b) in changed.items())
                 if changed
                 else "  with the same code versions as the run: please report this (determinism)"
             )
     for path in outcome.files:
-        print(f"wrote {path}")
+        output(f"wrote {path}")
     return EXIT_OK
 
 
 def show_command(args: argparse.Namespace) -> int:
     run_dir = Path(args.run_dir)
+    check_started(run_dir, "show")
     if not (run_dir / RUN_CONFIG_FILE).is_file():
         raise ConfigError([f"{run_dir}: not a run directory (no {RUN_CONFIG_FILE})"], "show")
-    print(summary(run_dir))
+    output(summary(run_dir))
     return EXIT_OK

@@ -1,14 +1,16 @@
-"""The one-line progress report of a generation, for the terminal and run.log, and the one way
-the commands print to stdout (:func:`print_progress`), which a closed stdout never stops."""
+"""The one-line progress report of a generation, for the terminal and run.log; the progress of
+other long work on stderr (:class:`Meter`); and the one way a run prints to stdout
+(:func:`print_progress`), which a closed stdout never stops."""
 
 from __future__ import annotations
 
 import logging
 import math
-import os
-import sys
-from collections.abc import Mapping
+import time
+from collections.abc import Callable, Mapping
 from typing import Any
+
+from evolve.records import streams
 
 log = logging.getLogger("evolve")
 
@@ -37,32 +39,57 @@ def progress_line(
     )
 
 
+class Meter:
+    """The progress of a long piece of work, the one way the commands show it (``evolve
+    evaluate``'s episodes, ``evolve replay``'s simulated seconds): "LABEL: DONE/TOTAL UNIT  elapsed
+    h:mm:ss  left ~h:mm:ss", the time left at the mean rate so far, to ``sink`` (default: stderr,
+    :func:`evolve.records.streams.problem`), at most every ``every_s`` seconds and at the end."""
+
+    def __init__(
+        self,
+        label: str,
+        total: float,
+        unit: str,
+        every_s: float = 0.0,
+        sink: Callable[[str], None] | None = None,
+    ) -> None:
+        self.label, self.total, self.unit, self.every_s = label, total, unit, every_s
+        self.sink = streams.problem if sink is None else sink
+        self.start = self._shown = time.perf_counter()
+        self._ended = False
+
+    def line(self, done: float, elapsed_s: float) -> str:
+        left = elapsed_s / done * (self.total - done) if done else math.inf
+        return (
+            f"{self.label}: {done:g}/{self.total:g} {self.unit}  elapsed "
+            f"{format_duration(elapsed_s)}  left ~{format_duration(left)}"
+        )
+
+    def update(self, done: float) -> None:
+        """``done`` of the total units are done: show it, unless shown less than ``every_s``
+        ago (the end, ``done == total``, is shown once, always)."""
+        now = time.perf_counter()
+        if self._ended or (done < self.total and now - self._shown < self.every_s):
+            return
+        self._shown, self._ended = now, done >= self.total
+        self.sink(self.line(done, now - self.start))
+
+
 def print_progress(line: str) -> None:
     """The default progress sink: stdout, flushed.
 
     If stdout cannot be written any more (its reader has gone: ``evolve run ... | head -1``; a
-    closed terminal), the run goes on: stdout is pointed at the null device from then on, and a
-    warning says so once (the progress is in run.log)."""
-    try:
-        print(line, flush=True)
-    except (OSError, ValueError) as exc:  # BrokenPipeError, EIO; ValueError: stdout closed
-        _silence_stdout(exc)
-
-
-def _silence_stdout(exc: Exception) -> None:
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        try:
-            os.dup2(devnull, sys.stdout.fileno())  # also what is still buffered goes there
-        finally:
-            os.close(devnull)
-    except (OSError, ValueError):  # no file descriptor: drop the stream instead
-        sys.stdout = open(os.devnull, "w")  # for as long as the process lives
+    closed terminal; ``> /dev/full``), the run goes on: stdout points at the null device from
+    then on (:func:`evolve.records.streams.write`), and a warning says so once (the progress is
+    in run.log)."""
+    exc = streams.write(line)
+    if exc is None:
+        return
     message = (
         f"stdout cannot be written ({type(exc).__name__}: {exc}); the run goes on, its progress "
         "is in run.log"
     )
     if log.handlers:
         log.warning(message)  # run.log, and stderr as "warning: ..."
-    else:  # outside a run's log (its last lines): the same words on stderr
-        print(f"warning: {message}", file=sys.stderr, flush=True)
+    else:  # outside a run's log (its first and last lines): the same words on stderr
+        streams.problem(f"warning: {message}")

@@ -7,13 +7,13 @@ import contextlib
 import fcntl
 import logging
 import os
-import sys
 from collections.abc import Iterator
 from datetime import datetime
 from pathlib import Path
 
 from evolve.config.errors import ConfigError
 from evolve.config.schema import RunConfig
+from evolve.records import streams
 from evolve.records.atomicio import new_file_mode
 
 LOG_FILE = "run.log"
@@ -30,7 +30,7 @@ def new_run_dir(config: RunConfig, out: str | Path | None = None) -> Path:
                 [f"--out {path}: exists and is not a directory; choose a new directory"],
                 "command line",
             )
-        if path.is_dir() and any(path.iterdir()):
+        if path.is_dir() and not never_started(path) and any(path.iterdir()):
             raise ConfigError(
                 [
                     f"--out {path}: exists and is not empty; choose another directory, or "
@@ -50,6 +50,26 @@ def new_run_dir(config: RunConfig, out: str | Path | None = None) -> Path:
         except FileExistsError:
             k += 1
             path = base.with_name(f"{base.name}-{k}")
+
+
+def never_started(run_dir: Path) -> bool:
+    """``run_dir`` holds its lock file and nothing else: a run stopped before it wrote its first
+    file (its config.yaml); ``evolve run --out`` may start a run there again."""
+    names = [p.name for p in Path(run_dir).iterdir()] if Path(run_dir).is_dir() else []
+    return names == [LOCK_FILE]
+
+
+def check_started(run_dir: Path, source: str) -> None:
+    """ConfigError explaining a run directory that :func:`never_started`: nothing to continue."""
+    if never_started(run_dir):
+        raise ConfigError(
+            [
+                f"{run_dir}: a run that stopped before it wrote its config.yaml (the directory "
+                f"holds only {LOCK_FILE}): there is nothing to continue or show; start it again "
+                f"with: evolve run CONFIG --out {run_dir}"
+            ],
+            source,
+        )
 
 
 def _lock_holder(fd: int) -> str:
@@ -79,8 +99,11 @@ def run_lock(run_dir: Path, source: str) -> Iterator[None]:
                 ],
                 source,
             ) from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError as exc:  # a full disk: the write names no file
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
         yield
     finally:
         os.close(fd)  # releases the lock
@@ -93,33 +116,6 @@ def check_unlocked(run_dir: Path, source: str) -> None:
             pass
 
 
-def first_missing(path: Path) -> Path | None:
-    """The outermost of ``path`` and its parents that does not exist (what ``mkdir(parents=True)``
-    creates first), or None if ``path`` exists."""
-    path = Path(path)
-    if path.exists():
-        return None
-    missing = path
-    for parent in path.parents:
-        if parent.exists():
-            break
-        missing = parent
-    return missing
-
-
-def remove_empty_dirs(path: Path, top: Path) -> None:
-    """Remove ``path`` and its parents up to ``top`` while they are empty: what a run that never
-    started created (e.g. ``runs/`` and its run directory), nothing that holds a file."""
-    path, top = Path(path), Path(top)
-    for folder in (path, *path.parents):
-        try:
-            folder.rmdir()
-        except OSError:
-            return
-        if folder == top:
-            return
-
-
 @contextlib.contextmanager
 def run_log(run_dir: Path) -> Iterator[None]:
     """Log the "evolve" logger to ``run_dir/run.log`` (INFO: progress, failures) and its warnings
@@ -127,7 +123,7 @@ def run_log(run_dir: Path) -> Iterator[None]:
     logger = logging.getLogger("evolve")
     file_handler = logging.FileHandler(Path(run_dir) / LOG_FILE)
     file_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
-    console = logging.StreamHandler(sys.stderr)
+    console = streams.StderrHandler()  # a stderr that cannot be written stops nothing
     console.setLevel(logging.WARNING)
     console.setFormatter(logging.Formatter("warning: %(message)s"))
     old_level = logger.level

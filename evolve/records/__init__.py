@@ -2,4 +2,5 @@
 
 - ``atomicio``: files written whole or not at all, with the umask's permissions; plain JSON
 - ``provenance``: package versions and source hashes of a result, and what changed since
+- ``streams``: stdout and stderr, written so that a reader that has gone stops no command
 """

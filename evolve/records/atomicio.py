@@ -32,10 +32,15 @@ def new_file_mode() -> int:
 
 def atomic_write(path: Path, data: bytes | str) -> None:
     """Write to a temporary file in the same directory, fsync, then rename over ``path``; the
-    file gets the permissions of a new file under the umask (0644 under umask 022)."""
+    file gets the permissions of a new file under the umask (0644 under umask 022). An OSError
+    names ``path`` (a full disk's ENOSPC comes from a write, which names no file); ``path`` is
+    then as it was."""
     path = Path(path)
     payload = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _naming(exc, path) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             os.chmod(tmp, new_file_mode())
@@ -43,10 +48,65 @@ def atomic_write(path: Path, data: bytes | str) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _naming(exc, path) from None
         raise
+
+
+def _naming(exc: OSError, path: Path) -> OSError:
+    """``exc`` about ``path`` (the target, not the temporary file the error may name)."""
+    return type(exc)(exc.errno, exc.strerror or str(exc), str(path))
+
+
+#: what :func:`check_writable` writes: enough to need a free block of a full disk
+_PROBE = b"\0" * 4096
+
+
+def first_missing(path: Path) -> Path | None:
+    """The outermost of ``path`` and its parents that does not exist (what ``mkdir(parents=True)``
+    creates first), or None if ``path`` exists."""
+    path = Path(path)
+    if path.exists():
+        return None
+    missing = path
+    for parent in path.parents:
+        if parent.exists():
+            break
+        missing = parent
+    return missing
+
+
+def remove_empty_dirs(path: Path, top: Path) -> None:
+    """Remove ``path`` and its parents up to ``top`` while they are empty: what a run that never
+    started created (e.g. ``runs/`` and its run directory), nothing that holds a file."""
+    path, top = Path(path), Path(top)
+    for folder in (path, *path.parents):
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+        if folder == top:
+            return
+
+
+def check_writable(folder: Path) -> None:
+    """Make ``folder`` (and its parents) and write a file there and remove it again, before work
+    whose results go there begins: an OSError naming the folder if it cannot be made or written
+    (read-only, permission denied, a full disk); the folders it made are then removed again."""
+    folder = Path(folder)
+    created = first_missing(folder)
+    folder.mkdir(parents=True, exist_ok=True)  # its OSError names the path
+    probe = folder / ".evolve-write-test"
+    try:
+        atomic_write(probe, _PROBE)
+    except OSError as exc:
+        if created is not None:
+            remove_empty_dirs(folder, created)
+        raise _naming(exc, folder) from None
+    probe.unlink()
 
 
 def remove_temporaries(folder: Path) -> list[Path]:
