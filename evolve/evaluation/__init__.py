@@ -10,4 +10,5 @@
 - ``pool``: the process backend's worker processes (one evaluation at a time each, a pipe each),
   the per-batch bookkeeping, the evaluation timeout
 - ``dask_backend``: the Dask backend (imported only when chosen)
+- ``dask_worker``: what runs inside its workers: the env plugin, the task wrapper, the kill
 """

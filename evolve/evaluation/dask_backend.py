@@ -39,9 +39,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import os
 import random
-import signal
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -52,13 +50,19 @@ from typing import Any
 
 import dask
 from dask.utils import funcname
-from distributed import Client, LocalCluster, WorkerPlugin, get_worker
+from distributed import Client, LocalCluster
 from distributed import TimeoutError as DaskTimeoutError
 from distributed.comm.addressing import get_address_host_port
 from distributed.scheduler import KilledWorker
 
-from evolve.evaluation import workers
 from evolve.evaluation.backends import MAX_ATTEMPTS, Backend, BackendStartError, WorkerCrashError
+from evolve.evaluation.dask_worker import (
+    PLUGIN_NAME,
+    START_TOPIC,
+    EnvPlugin,
+    kill_worker_process,
+    one_at_a_time,
+)
 from evolve.evaluation.fitness import EvalSpec
 from evolve.evaluation.pool import EvalClock, seconds
 from evolve.records.provenance import differences, result_versions
@@ -67,14 +71,10 @@ log = logging.getLogger("evolve")
 
 #: seconds to reach a scheduler before giving up
 CONNECT_TIMEOUT_S = 5.0
-#: the name the env plugin is registered under (a later run on the same cluster replaces it)
-PLUGIN_NAME = "evolve-env"
-#: the event topic on which each task reports its start (key, worker address, pid)
-START_TOPIC = "evolve-evaluation-start"
 
-#: held while this process's env is used: a worker started with several threads still runs one
-#: evaluation at a time (the env of :mod:`evolve.evaluation.workers` is one per process)
-_ENV_LOCK = threading.Lock()
+
+#: seconds to reach a scheduler before giving up
+CONNECT_TIMEOUT_S = 5.0
 
 
 @dataclass
@@ -101,51 +101,6 @@ def global_random_kept() -> Iterator[None]:
         yield
     finally:
         random.setstate(state)
-
-
-def one_at_a_time(fn: Callable[[Any], Any], item: Any) -> tuple[Any, float]:
-    """``fn(item)`` under this process's env lock, reported to the client as it starts; returns
-    the result and the seconds it took (the task the workers run)."""
-    with _ENV_LOCK:
-        worker = get_worker()
-        worker.log_event(
-            START_TOPIC,
-            {"key": worker.get_current_task(), "worker": worker.address, "pid": os.getpid()},
-        )
-        start = time.perf_counter()
-        return fn(item), time.perf_counter() - start
-
-
-def kill_worker_process(pid: int) -> str:
-    """Run on a nanny: SIGKILL its worker process (also a stopped one); it starts a new one."""
-    os.kill(pid, signal.SIGKILL)
-    return "killed"
-
-
-class EnvPlugin(WorkerPlugin):
-    """Builds the run's env in a worker process when the worker joins the cluster (or when the
-    plugin is registered), in :mod:`evolve.evaluation.workers`' per-process cache.
-
-    ``ignore_sigint``: the worker leaves Ctrl-C to the main process (a LocalCluster's workers
-    share its terminal; the main process stops them), as the process backend's workers do."""
-
-    def __init__(self, spec: EvalSpec | None, ignore_sigint: bool = False) -> None:
-        self.spec = spec
-        self.ignore_sigint = ignore_sigint
-
-    def setup(self, worker) -> None:  # noqa: ARG002 - WorkerPlugin's signature
-        if self.ignore_sigint:
-            try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
-            except ValueError:  # not the worker's main thread: leave it
-                pass
-        if self.spec is None:
-            return
-        with _ENV_LOCK:
-            try:
-                workers.worker_status(self.spec)
-            except Exception:  # noqa: BLE001, S110 - evaluate() reports it per individual
-                pass
 
 
 def version_mismatches(here: dict[str, str], others: dict[str, dict[str, str]]) -> list[str]:
