@@ -43,7 +43,7 @@ class Meter:
     """The progress of a long piece of work, the one way the commands show it (``evolve
     evaluate``'s episodes, ``evolve replay``'s simulated seconds): "LABEL: DONE/TOTAL UNIT  elapsed
     h:mm:ss  left ~h:mm:ss", the time left at the mean rate so far, to ``sink`` (default: stderr,
-    :func:`evolve.records.streams.problem`), at most every ``every_s`` seconds and at the end."""
+    :func:`evolve.records.streams.problem`), at most every ``every_s`` seconds, and at the end."""
 
     def __init__(
         self,
@@ -67,9 +67,10 @@ class Meter:
 
     def update(self, done: float) -> None:
         """``done`` of the total units are done: show it, unless shown less than ``every_s``
-        ago (the end, ``done == total``, is shown once, always)."""
+        ago; the end (``done == total``) once, unless all of it took less than ``every_s``."""
         now = time.perf_counter()
-        if self._ended or (done < self.total and now - self._shown < self.every_s):
+        since = now - (self._shown if done < self.total else self.start)
+        if self._ended or since < self.every_s:
             return
         self._shown, self._ended = now, done >= self.total
         self.sink(self.line(done, now - self.start))

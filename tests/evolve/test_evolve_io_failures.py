@@ -332,7 +332,7 @@ def test_evaluate_refuses_more_variants_than_it_can_hold(capsys):
 def test_the_meter_shows_done_elapsed_and_left_at_most_every_every_s_and_the_end_once(
     monkeypatch,
 ):
-    clock = iter([0.0, 1.0, 2.5, 3.0, 3.5])
+    clock = iter([0.0, 1.0, 2.5, 3.0, 3.5, 10.0, 11.0])
     monkeypatch.setattr(progress.time, "perf_counter", lambda: next(clock))
     lines: list[str] = []
     meter = Meter("evaluate", 10, "episodes", every_s=2.0, sink=lines.append)  # t = 0
@@ -344,6 +344,9 @@ def test_the_meter_shows_done_elapsed_and_left_at_most_every_every_s_and_the_end
         "evaluate: 2/10 episodes  elapsed 0:00:02  left ~0:00:10",
         "evaluate: 10/10 episodes  elapsed 0:00:03  left ~0:00:00",
     ]
+    short = Meter("replay", 2.4, "simulated s", every_s=2.0, sink=lines.append)  # t = 10
+    short.update(2.4)  # t = 11: all of it in 1 s, less than every_s: nothing to show
+    assert len(lines) == 2
 
 
 @pytest.mark.slow
