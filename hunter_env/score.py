@@ -47,6 +47,7 @@ import numpy as np
 
 from hunter_env import _validate as check
 from hunter_env import clock
+from hunter_env.control.jit import jit
 
 #: the readings of an episode for Eq (4) (``ScoreParams.score_reading``), the default first
 SCORE_READINGS = ("monotone", "paper")
@@ -189,9 +190,49 @@ def score_terms(reading: Reading, params: ScoreParams) -> dict[str, float]:
 
 
 # -- the tracker --------------------------------------------------------------------------------
+#: the tracker's state, one float64 array (:func:`track_sample` updates it in compiled code):
+#: max |roll|, |pitch|, |yaw| (rad), min and max cycle-average velocity (m/s), the latest one,
+#: the ring's next slot, the samples taken, the window (control steps), period (s), warm-up (s)
+(T_MAX_ROLL, T_MAX_PITCH, T_MAX_YAW, T_V_MIN, T_V_MAX, T_VELOCITY) = range(6)
+(T_SLOT, T_SAMPLES, T_WINDOW, T_PERIOD, T_WARMUP) = range(6, 11)
+TRACKER_STATE_SIZE = 11
+
+
+@jit
+def track_sample(state, ring, t_s, distance_m, roll, pitch, yaw):
+    """One sample of the tracker ``state`` (layout ``T_*``) after a control step at time
+    ``t_s``: the running maxima of |roll|, |pitch|, |yaw| (rad), and, once ``ring`` holds a
+    whole period of distances along the course (m), the cycle-average velocity, whose minimum
+    and maximum count from one period after the warm-up on."""
+    a = abs(roll)
+    if a > state[T_MAX_ROLL]:
+        state[T_MAX_ROLL] = a
+    a = abs(pitch)
+    if a > state[T_MAX_PITCH]:
+        state[T_MAX_PITCH] = a
+    a = abs(yaw)
+    if a > state[T_MAX_YAW]:
+        state[T_MAX_YAW] = a
+    slot, window = int(state[T_SLOT]), int(state[T_WINDOW])
+    oldest = ring[slot]
+    ring[slot] = distance_m
+    state[T_SLOT] = (slot + 1) % window
+    state[T_SAMPLES] += 1.0
+    if state[T_SAMPLES] >= window:
+        velocity = (distance_m - oldest) / state[T_PERIOD]
+        state[T_VELOCITY] = velocity
+        if t_s >= state[T_WARMUP] + state[T_PERIOD]:
+            if velocity < state[T_V_MIN]:
+                state[T_V_MIN] = velocity
+            if velocity > state[T_V_MAX]:
+                state[T_V_MAX] = velocity
+
+
 class ScoreTracker:
     """Measures P, R, Y and the cycle-average velocity over an episode at the control rate, and
-    scores them (:meth:`breakdown`)."""
+    scores them (:meth:`breakdown`). Its state is one array (``state``, layout ``T_*``) and the
+    ring of the last period's distances (``ring``), which compiled code may update through
+    :func:`track_sample` as :meth:`update` does."""
 
     def __init__(
         self, params: ScoreParams, period_s: float, control_dt_s: float, warmup_s: float
@@ -200,32 +241,30 @@ class ScoreTracker:
         self.window = clock.steps_in(period_s, control_dt_s)
         self.period_s = self.window * control_dt_s
         self.warmup_s = warmup_s
-        self._ring = np.zeros(self.window)
+        self.ring = np.zeros(self.window)
+        self.state = np.zeros(TRACKER_STATE_SIZE)
+        self.state[T_WINDOW], self.state[T_PERIOD] = self.window, self.period_s
+        self.state[T_WARMUP] = warmup_s
         self.reset(0.0)
 
     def reset(self, distance_m: float) -> None:
-        self.max_pitch = self.max_roll = self.max_yaw = 0.0  # rad
-        self.v_min = math.inf
-        self.v_max = -math.inf
-        self.velocity = 0.0
-        self._ring[:] = distance_m
-        self._i = 0
-        self._n = 0
+        st = self.state
+        st[T_MAX_ROLL] = st[T_MAX_PITCH] = st[T_MAX_YAW] = 0.0
+        st[T_V_MIN], st[T_V_MAX], st[T_VELOCITY] = math.inf, -math.inf, 0.0
+        st[T_SLOT] = st[T_SAMPLES] = 0.0
+        self.ring[:] = distance_m
 
     def update(self, t_s: float, distance_m: float, roll: float, pitch: float, yaw: float) -> None:
         """One sample after a control step; angles in rad, distance along the course in m."""
-        self.max_roll = max(self.max_roll, abs(roll))
-        self.max_pitch = max(self.max_pitch, abs(pitch))
-        self.max_yaw = max(self.max_yaw, abs(yaw))
-        oldest = self._ring[self._i]
-        self._ring[self._i] = distance_m
-        self._i = (self._i + 1) % self.window
-        self._n += 1
-        if self._n >= self.window:
-            self.velocity = (distance_m - oldest) / self.period_s
-            if t_s >= self.warmup_s + self.period_s:
-                self.v_min = min(self.v_min, self.velocity)
-                self.v_max = max(self.v_max, self.velocity)
+        track_sample(self.state, self.ring, t_s, distance_m, roll, pitch, yaw)
+
+    # the running values, as floats (rad, m/s)
+    max_roll = property(lambda self: float(self.state[T_MAX_ROLL]))
+    max_pitch = property(lambda self: float(self.state[T_MAX_PITCH]))
+    max_yaw = property(lambda self: float(self.state[T_MAX_YAW]))
+    v_min = property(lambda self: float(self.state[T_V_MIN]))
+    v_max = property(lambda self: float(self.state[T_V_MAX]))
+    velocity = property(lambda self: float(self.state[T_VELOCITY]))
 
     def measured(self) -> Measured:
         """The episode's measurements so far (angles in degrees)."""

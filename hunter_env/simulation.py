@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from hunter_env import _validate as check
-from hunter_env import clock
+from hunter_env import clock, native
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
 from hunter_env.sensors import HunterSensors, trunk_readout
@@ -243,7 +243,11 @@ class HunterSim:
     def run(self, control_steps: int, task: Any = None) -> str | None:
         """Up to ``control_steps`` control steps, stopping at the first event of ``task`` (a
         listener of this sim with a ``last_event``, e.g. a TrotTask); returns that event, or None
-        when the steps ran out (or without a task)."""
+        when the steps ran out (or without a task).
+
+        When ``task`` is the only listener and offers a compiled loop (``task.run(sim, n)``, as
+        :meth:`hunter_env.task.TrotTask.run`), the steps run there in one call, bit for bit the
+        same; otherwise (other listeners, or :attr:`compiled_loop` False) one by one in Python."""
         step = self.control_step
         if task is None:
             for _ in range(control_steps):
@@ -253,9 +257,41 @@ class HunterSim:
             raise ValueError(
                 "the task is not a listener of this simulation: sim.add_listener(task) first"
             )
+        if self.compiled_loop and len(self._listeners) == 1 and hasattr(task, "run"):
+            return task.run(self, control_steps)
         for _ in range(control_steps):
             step()
             event = task.last_event
             if event is not None:
                 return event
         return None
+
+    #: run the steps of :meth:`run` in the task's compiled loop where it has one (False: always
+    #: in Python, e.g. to compare the two); off where MuJoCo's C step is not found
+    compiled_loop = native.MJ_STEP is not None
+
+    def loop_arrays(self) -> tuple[tuple, tuple]:
+        """What a compiled loop steps (:func:`hunter_env.task.run_episode_steps`): the
+        controller's (prm, state, report, ctrl) with this sim's control period packed, and the
+        read-out's (readout, quat, yaw0, cfrc_ext, feet, xmat, trunk, warnings, qpos)."""
+        prm, state, report = self.controller.compiled_arrays(self._control_dt)
+        s = self.sensors
+        sensed = (
+            self._readout,
+            self._quat,
+            float(self.yaw0),
+            self._cfrc_ext,
+            s.foot_bodies,
+            self._xmat,
+            int(s.trunk),
+            self._warnings,
+            self._qpos,
+        )
+        return (prm, state, report, self._ctrl), sensed
+
+    def after_loop(self) -> None:
+        """After a compiled loop: the read-out it left and the instability flag, as
+        :meth:`sense` and :meth:`advance` would have set them."""
+        self._rpy = tuple(self._readout[:3].tolist())
+        if self._warnings.tobytes() != self._no_warnings:
+            self.unstable = True

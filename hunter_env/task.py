@@ -24,8 +24,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hunter_env.score import ScoreParams, ScoreTracker
-from hunter_env.terrain import Course
+from hunter_env import native
+from hunter_env.control.jit import jit
+from hunter_env.control.kernel import control_step
+from hunter_env.score import ScoreParams, ScoreTracker, track_sample
+from hunter_env.sensors import trunk_readout
+from hunter_env.terrain import Course, surface_distance, surface_height
 
 if TYPE_CHECKING:
     from hunter_env.simulation import HunterSim
@@ -40,6 +44,84 @@ FALL_ANGLE_DEG = math.degrees(FALL_ANGLE_RAD)
 #: the events that end an episode (:meth:`TrotTask.event`); REACHED_END is Gymnasium's
 #: ``is_success`` in the env's info
 UNSTABLE, FELL, REACHED_END = "unstable", "fell", "reached_end"
+#: the events by the code the compiled functions return (0: the episode goes on)
+EVENTS = (None, UNSTABLE, FELL, REACHED_END)
+#: the task's constants for the compiled functions, one float64 array: the course distance of
+#: the start (m), the goal's world x (m), the fall height (m) and the fall angle (rad)
+(K_START, K_GOAL, K_FALL_HEIGHT, K_FALL_ANGLE) = range(4)
+
+
+# -- the task's rules, compiled (one home each: the methods below and the episode loop) ------------
+@jit
+def fallen(k, xb, zb, x, z, roll, pitch):
+    """Trunk centre (world x, z) less than the fall height over the surface through (xb, zb), or
+    |roll| or |pitch| beyond the fall angle (``k``: the task's constants, ``K_*``)."""
+    return (
+        z - surface_height(xb, zb, x) < k[K_FALL_HEIGHT]
+        or abs(roll) > k[K_FALL_ANGLE]
+        or abs(pitch) > k[K_FALL_ANGLE]
+    )
+
+
+@jit
+def event_code(k, xb, zb, unstable, x, z, roll, pitch):
+    """The episode's end in that state, checked in order: UNSTABLE (1), FELL (2), REACHED_END (3);
+    0 if none (:data:`EVENTS`)."""
+    if unstable:
+        return 1
+    if fallen(k, xb, zb, x, z, roll, pitch):
+        return 2
+    if x >= k[K_GOAL]:
+        return 3
+    return 0
+
+
+@jit
+def task_sample(task, tracker, t_s, unstable, x, z, roll, pitch, yaw):
+    """The task after a control step: one score sample of the ``tracker`` (state, ring): the
+    distance along the course since the start, the body angles; then the event code
+    (:func:`event_code`). ``task``: (k, xb, zb, sb, cos), the constants and the surface arrays
+    (:meth:`TrotTask.loop_arrays`)."""
+    k, xb, zb, sb, cos = task
+    distance = surface_distance(xb, sb, cos, x) - k[K_START]
+    track_sample(tracker[0], tracker[1], t_s, distance, roll, pitch, yaw)
+    return event_code(k, xb, zb, unstable, x, z, roll, pitch)
+
+
+@jit
+def run_episode_steps(
+    n, mj_step, model, data, nsub, timestep, t_s, controller, sensed, task, tracker
+):
+    """Up to ``n`` control steps in one compiled call, each what
+    :meth:`~hunter_env.simulation.HunterSim.control_step` and :meth:`TrotTask.on_control_step`
+    do in Python: the controller on the last read-out, ``nsub`` MuJoCo steps (``mj_step`` on the
+    ``mjModel*`` and ``mjData*`` addresses ``model`` and ``data``, :mod:`hunter_env.native`), the
+    read-out, the task's sample; stops at the first event. ``controller`` = (prm, state, report,
+    ctrl) and ``sensed`` = (readout, quat, yaw0, cfrc_ext, feet, xmat, trunk, warnings, qpos)
+    (:meth:`HunterSim.loop_arrays`); ``task``, ``tracker``: :func:`task_sample`'s; ``t_s``:
+    data.time at the start.
+
+    Returns (steps run, event code, data.time as the loop counted it). Code -1: MuJoCo warned in
+    the last step's physics; that step's task sample is left to the caller (MuJoCo resets a
+    diverged state, and data.time with it, which the loop cannot see)."""
+    prm, state, report, ctrl = controller
+    readout, quat, yaw0, cfrc_ext, feet, xmat, trunk, warnings, qpos = sensed
+    force = readout[3:]
+    for i in range(n):
+        control_step(prm, state, report, readout[0], readout[1], readout[2], force, ctrl)
+        for _ in range(nsub):
+            mj_step(model, data)
+            t_s += timestep  # what mj_step does to data.time (checked after the loop)
+        trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, readout)
+        for w in warnings:
+            if w > 0:
+                return i + 1, -1, t_s
+        code = task_sample(
+            task, tracker, t_s, False, qpos[0], qpos[2], readout[0], readout[1], readout[2]
+        )
+        if code != 0:
+            return i + 1, code, t_s
+    return n, 0, t_s
 
 
 class TrotTask:
@@ -66,6 +148,9 @@ class TrotTask:
         self.last_event: str | None = None
         #: a FELL event happened since the episode started: the score is read at the fall
         self.has_fallen = False
+        #: the compiled rules' constants (K_*) and the course's surface arrays (xb, zb, sb, cos)
+        self._constants = np.zeros(4)
+        self._surface: tuple = ()
 
     # -- episode ---------------------------------------------------------------------------------
     def initialize_episode(
@@ -86,6 +171,11 @@ class TrotTask:
         self.course = sim.course
         self.goal_x = self.course.goal_x
         self.start_distance = float(self.course.arc_length(self.start_x))
+        course = self.course
+        self._surface = (course.x_breaks, course.z_breaks, course.s_breaks, course.cosines)
+        self._constants = np.array(
+            [self.start_distance, self.goal_x, FALL_HEIGHT_M, FALL_ANGLE_RAD], dtype=np.float64
+        )
         params = sim.params
         self.tracker = ScoreTracker(
             self.score, params.period_s, sim.config.control_dt, params.start_ramp_s
@@ -97,37 +187,52 @@ class TrotTask:
         """Listener: one score sample and the event check, after each control step."""
         x, _, z = sim.trunk_position()
         roll, pitch, yaw = sim.rpy()
-        self.tracker.update(
-            sim.data.time, self.course.arc_length(x) - self.start_distance, roll, pitch, yaw
-        )
-        self.last_event = self._event(sim.unstable, x, z, roll, pitch)
-        if self.last_event == FELL:
+        task, tracker = self.loop_arrays()
+        code = task_sample(task, tracker, sim.data.time, sim.unstable, x, z, roll, pitch, yaw)
+        self._set_event(EVENTS[code])
+
+    def _set_event(self, event: str | None) -> None:
+        self.last_event = event
+        if event == FELL:
             self.has_fallen = True
 
+    def run(self, sim: HunterSim, control_steps: int) -> str | None:
+        """Up to ``control_steps`` control steps of ``sim`` and this task's sample after each, in
+        one compiled call (:func:`run_episode_steps`), bit for bit what
+        ``HunterSim.run(control_steps, task)`` does in Python; stops at the first event and
+        returns it (None when the steps ran out). ``sim`` must have this task as its only
+        listener (HunterSim.run checks) and :data:`hunter_env.native.MJ_STEP` must exist."""
+        m, d = sim.model, sim.data
+        start = d.time
+        steps, code, t_s = run_episode_steps(
+            int(control_steps), native.MJ_STEP, m._address, d._address, sim.nsub,
+            m.opt.timestep, start, *sim.loop_arrays(), *self.loop_arrays(),
+        )  # fmt: skip
+        sim.after_loop()
+        if code == -1:  # MuJoCo warned: the state is not trustworthy, nor the loop's clock
+            self.on_control_step(sim)
+            return self.last_event
+        if t_s != d.time:  # the loop's clock fed the tracker: it must be MuJoCo's
+            raise RuntimeError(
+                f"the compiled loop counted time {t_s!r} s, MuJoCo {d.time!r} s after {steps} "
+                f"control steps from {start!r} s: this MuJoCo release advances data.time "
+                "differently; run the steps in Python (HunterSim.run with a second listener)"
+            )
+        self._set_event(EVENTS[code])
+        return self.last_event
+
+    def loop_arrays(self) -> tuple[tuple, tuple]:
+        """What the compiled loop reads and updates of this task: its constants and the
+        course's surface arrays (k, xb, zb, sb, cos), and the score tracker's (state, ring)."""
+        return (self._constants, *self._surface), (self.tracker.state, self.tracker.ring)
+
     # -- read-outs -------------------------------------------------------------------------------
-    def _event(self, unstable: bool, x: float, z: float, roll: float, pitch: float) -> str | None:
-        """The episode's end in that state, checked in order: UNSTABLE, FELL, REACHED_END; None."""
-        if unstable:
-            return UNSTABLE
-        if self._fallen(x, z, roll, pitch):
-            return FELL
-        if x >= self.goal_x:
-            return REACHED_END
-        return None
-
-    def _fallen(self, x: float, z: float, roll: float, pitch: float) -> bool:
-        return (
-            z - self.course.height(x) < FALL_HEIGHT_M
-            or abs(roll) > FALL_ANGLE_RAD
-            or abs(pitch) > FALL_ANGLE_RAD
-        )
-
     def fell(self, sim: HunterSim) -> bool:
         """Trunk centre below FALL_HEIGHT_M over the terrain, or |roll| or |pitch| beyond
         FALL_ANGLE_RAD."""
         x, _, z = sim.trunk_position()
         roll, pitch, _ = sim.rpy()
-        return self._fallen(x, z, roll, pitch)
+        return bool(fallen(self._constants, *self._surface[:2], x, z, roll, pitch))
 
     def reached_end(self, sim: HunterSim) -> bool:
         """The trunk passed the course's goal."""
@@ -138,7 +243,9 @@ class TrotTask:
         (checked in that order: ``sim.unstable``, :meth:`fell`, :meth:`reached_end`)."""
         x, _, z = sim.trunk_position()
         roll, pitch, _ = sim.rpy()
-        return self._event(sim.unstable, x, z, roll, pitch)
+        return EVENTS[
+            event_code(self._constants, *self._surface[:2], sim.unstable, x, z, roll, pitch)
+        ]
 
     def distance(self, sim: HunterSim) -> float:
         """Distance travelled along the course surface since the start (m)."""

@@ -17,12 +17,13 @@ Named courses (paper, Fig 3):
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from hunter_env.control.jit import jit
 
 MAX_ANGLE_DEG = 40.0
 LEAD_IN_M = 1.0
@@ -34,6 +35,41 @@ COURSES: dict[str, tuple[tuple[float, float], ...]] = {
     "slope1": ((1.5, 0.0), (1.5, 15.0), (2.0, 0.0)),
     "slope2": ((1.5, 0.0), (1.0, 15.0), (1.0, -5.0), (1.0, 10.0), (2.0, 0.0)),
 }
+
+
+# -- the surface queries made at the control rate, compiled (the episode loop, task.py) ----------
+@jit
+def _segment_of(xb, x):
+    """Index i of the segment with xb[i] <= x < xb[i + 1], for xb[0] < x < xb[-1] (what
+    ``bisect_right(xb, x) - 1`` gives on the strictly increasing breakpoints)."""
+    i = 0
+    while xb[i + 1] <= x:
+        i += 1
+    return i
+
+
+@jit
+def surface_height(xb, zb, x):
+    """Surface height z (m) at world x of the profile through the breakpoints (xb, zb); flat
+    beyond both ends."""
+    if x <= 0.0:
+        return zb[0]
+    if x >= xb[-1]:
+        return zb[-1]
+    i = _segment_of(xb, x)
+    return zb[i] + (x - xb[i]) * (zb[i + 1] - zb[i]) / (xb[i + 1] - xb[i])
+
+
+@jit
+def surface_distance(xb, sb, cos, x):
+    """Distance along the surface (m) from the course start (x = 0) to world x, for breakpoints
+    xb, their distances sb and the segments' cosines; one metre per metre beyond both ends."""
+    if x <= 0.0:
+        return x
+    if x >= xb[-1]:
+        return sb[-1] + (x - xb[-1])
+    i = _segment_of(xb, x)
+    return sb[i] + (x - xb[i]) / cos[i]
 
 
 @dataclass(frozen=True)
@@ -98,11 +134,8 @@ class Course:
         self.z_breaks = np.asarray(zs)
         self.s_breaks = np.concatenate(([0.0], np.cumsum([s.length_m for s in self.segments])))
         self._angles = np.asarray([s.angle_rad for s in self.segments])
-        # plain lists for the scalar queries made at the control rate
-        self._xb = self.x_breaks.tolist()
-        self._zb = self.z_breaks.tolist()
-        self._sb = self.s_breaks.tolist()
-        self._cos = [math.cos(a) for a in self._angles.tolist()]
+        #: each segment's cosine, for :func:`surface_distance` (libm's, as math.cos gives)
+        self.cosines = np.array([math.cos(a) for a in self._angles.tolist()])
 
     @classmethod
     def from_spec(cls, course: str | Sequence | Course) -> Course:
@@ -170,23 +203,10 @@ class Course:
         )
 
     def _arc_length_scalar(self, x: float) -> float:
-        xb = self._xb
-        if x <= 0.0:
-            return x
-        if x >= xb[-1]:
-            return self._sb[-1] + (x - xb[-1])
-        i = bisect.bisect_right(xb, x) - 1
-        return self._sb[i] + (x - xb[i]) / self._cos[i]
+        return surface_distance(self.x_breaks, self.s_breaks, self.cosines, x)
 
     def _height_scalar(self, x: float) -> float:
-        # one float, without numpy's call overhead (the sim asks at the control rate)
-        xb = self._xb
-        if x <= 0.0:
-            return self._zb[0]
-        if x >= xb[-1]:
-            return self._zb[-1]
-        i = bisect.bisect_right(xb, x) - 1
-        return self._zb[i] + (x - xb[i]) * (self._zb[i + 1] - self._zb[i]) / (xb[i + 1] - xb[i])
+        return surface_height(self.x_breaks, self.z_breaks, x)
 
     def box_geoms(self, width_m: float = 4.0, thickness_m: float = 0.3) -> list[dict]:
         """Boxes whose top faces are the lead-in, the segments and the run-off.

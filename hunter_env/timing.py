@@ -6,7 +6,9 @@ recorded controls fed to ``mj_step`` from the same start state, so that the cont
 solver's work are the same (:meth:`Workload.replay_s`; the replay ends in the closed loop's final
 state, bit for bit). The closed loop's control step is timed in its three parts
 (:meth:`Workload.split`): the controller (:meth:`HunterSim.act`), the physics
-(:meth:`HunterSim.advance`) and the read-out (:meth:`HunterSim.sense`), and the task after them.
+(:meth:`HunterSim.advance`) and the read-out (:meth:`HunterSim.sense`), and the task after them,
+each called from Python; :meth:`Workload.loop_us` times the three together as the env runs
+them, in the compiled episode loop (``hunter_env/task.py``) with the physics taken out.
 :func:`parallel_replay_rates` runs the replay in several processes at once, and
 :func:`compile_seconds` times the JIT compilation of the controller in a fresh process.
 """
@@ -24,7 +26,9 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
+from hunter_env import native
 from hunter_env.actions import default_action, gait_of
+from hunter_env.task import run_episode_steps
 
 #: the parts of a control step that :meth:`Workload.split` times, in order
 SPLIT_KEYS = ("controller_us", "physics_us", "readout_us", "task_us")
@@ -148,6 +152,22 @@ class Workload:
         us = 1e6 * totals / self.recording.control_steps
         return dict(zip(SPLIT_KEYS, us.tolist(), strict=True))
 
+    def loop_us(self) -> float:
+        """Microseconds per control step of the compiled episode loop with the physics taken
+        out (:data:`hunter_env.native.NO_PHYSICS` in place of ``mj_step``, the state frozen at
+        the reset): the controller, the read-out and the task together, as the env runs them
+        (:func:`hunter_env.task.run_episode_steps`)."""
+        sim = self._reset()
+        task = self.env.unwrapped.task
+        sim.set_params(gait_of(self._action, sim.params))
+        m, d, n = sim.model, sim.data, self.recording.control_steps
+        t0 = time.perf_counter()
+        steps, _, _ = run_episode_steps(
+            n, native.NO_PHYSICS, m._address, d._address, sim.nsub, m.opt.timestep, d.time,
+            *sim.loop_arrays(), *task.loop_arrays(),
+        )  # fmt: skip
+        return 1e6 * (time.perf_counter() - t0) / steps
+
     def close(self) -> None:
         self.env.close()
 
@@ -195,10 +215,14 @@ def parallel_replay_rates(recording: Recording, seconds: float, processes: int =
 _FIRST_STEPS = """
 import time
 from hunter_env.simulation import HunterSim
+from hunter_env.task import TrotTask
 times = []
 for _ in range(2):
     t0 = time.perf_counter()
-    HunterSim().control_step()
+    sim, task = HunterSim(), TrotTask()
+    sim.add_listener(task)
+    task.initialize_episode(sim)
+    sim.run(1, task)  # the episode loop, which inlines the control step
     times.append(time.perf_counter() - t0)
 print(times[0] - times[1])
 """
@@ -206,8 +230,8 @@ print(times[0] - times[1])
 
 def compile_seconds(cache_dir: str) -> float:
     """In a fresh Python with the numba cache in ``cache_dir``: how much longer the first
-    simulation's construction and first control step take than the second's (the JIT's
-    compilation, or its loading from the cache)."""
+    simulation's construction and first step of the episode loop take than the second's (the
+    JIT's compilation of the controller and the loop, or their loading from the cache)."""
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
     out = subprocess.run(
         [sys.executable, "-c", _FIRST_STEPS],

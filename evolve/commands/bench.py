@@ -19,20 +19,26 @@
   the env's physics steps per second on that episode over the limit's, the median over pairs of
   runs (the episode through the env, then its replay);
 - ``parallel_limit``: the replay's total throughput in two processes at once over one process's;
-  ``parallel_efficiency``: ``speedup`` / parallel_limit;
+  ``parallel_efficiency``: ``speedup`` / parallel_limit, or null when parallel_limit is below
+  ``MIN_PARALLEL_LIMIT`` (1.5: a second core was not free, and a speedup cannot be judged against
+  a limit near 1), with the reason in ``parallel_efficiency_reason`` (null when measured);
 - ``scenarios_per_s_2``: randomized-scenario episodes per second with 2 workers (the robust
   tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
   with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
 - ``controller_us``, ``readout_us``, ``physics_us``, ``task_us``: the mean cost of one control
-  step of that episode in the closed loop, split (:meth:`hunter_env.timing.Workload.split`);
+  step of that episode, each part called from Python (:meth:`hunter_env.timing.Workload.split`:
+  what a loop with a listener of its own pays); ``loop_us``: the controller, read-out and task
+  together as the env runs them, in the compiled episode loop with the physics taken out
+  (:meth:`hunter_env.timing.Workload.loop_us`);
 - ``compile_s``, ``compile_warm_s``: the controller's JIT compilation in a fresh process with an
   empty cache, and its loading from the cache in another one
   (:func:`hunter_env.timing.compile_seconds`).
 
-The raw, env and limit measurements alternate over ``ROUNDS`` rounds and each is the median of
-its rounds (each ratio the median of its rounds' ratios), so a burst of load from elsewhere on a
-shared machine hits all of them; so do the one- and two-process replays. Figures vary between
-machines.
+The raw, env and limit measurements alternate over ``ROUNDS`` rounds, and so do the 1- and
+2-worker evaluations with the one- and two-process replays; every figure is the median of its
+rounds and every ratio (:data:`RATIOS`) the median of its rounds' ratios, so a burst of load from
+elsewhere on a shared machine hits both sides of each. ``spread`` gives each ratio's median, min,
+max and number of samples. Figures vary between machines.
 """
 
 from __future__ import annotations
@@ -64,6 +70,12 @@ from hunter_env.env import default_action
 from hunter_env.model import build_model
 
 ROUNDS = 3
+#: the ratios of the bench, each the median of ROUNDS interleaved samples (their spread in the
+#: JSON's "spread")
+RATIOS = ("ratio", "limit_ratio", "speedup", "parallel_limit", "parallel_efficiency")
+#: below this two-process replay throughput over one process's, a second core was not free:
+#: no parallel efficiency can be measured (``parallel_efficiency`` is null, with the reason)
+MIN_PARALLEL_LIMIT = 1.5
 YAW_EVALUATIONS = 30 * 16
 KEYS = (
     "raw_steps_per_s",
@@ -83,6 +95,7 @@ KEYS = (
     "readout_us",
     "physics_us",
     "task_us",
+    "loop_us",
     "compile_s",
     "compile_warm_s",
 )
@@ -177,15 +190,33 @@ def limit_rates(workload: timing.Workload, seconds: float) -> tuple[float, list[
     return workload.physics_steps / statistics.median(replays), ratios
 
 
-def parallel_limit(recording: timing.Recording, seconds: float) -> float:
-    """The open-loop replay in two processes at once: total throughput over one process's,
-    the median of ROUNDS alternations."""
-    ratios = []
-    for _ in range(ROUNDS):
-        one = timing.replay_rate(recording, seconds / ROUNDS)
-        two = sum(timing.parallel_replay_rates(recording, seconds / ROUNDS, processes=2))
-        ratios.append(two / one)
-    return statistics.median(ratios)
+def parallel_limit_once(recording: timing.Recording, seconds: float) -> float:
+    """The open-loop replay in two processes at once: total throughput over one process's."""
+    one = timing.replay_rate(recording, seconds)
+    return sum(timing.parallel_replay_rates(recording, seconds, processes=2)) / one
+
+
+def summary(samples: list[float]) -> dict[str, float | int]:
+    """The median of one quantity's samples, and their spread."""
+    return {
+        "median": statistics.median(samples),
+        "min": min(samples),
+        "max": max(samples),
+        "n": len(samples),
+    }
+
+
+def efficiency(speedups: list[float], limits: list[float]) -> tuple[list[float], str | None]:
+    """The parallel efficiency of each round (speedup / parallel limit), or no samples and the
+    reason when the median limit shows that two processes did not get two cores."""
+    limit = statistics.median(limits)
+    if limit < MIN_PARALLEL_LIMIT:
+        return [], (
+            f"not measurable: two replaying processes ran {limit:.2f} times one's throughput "
+            f"(< {MIN_PARALLEL_LIMIT}), so a second core was not free; the speedup of 2 workers "
+            "cannot be judged against it"
+        )
+    return [s / lim for s, lim in zip(speedups, limits, strict=True)], None
 
 
 def compile_times() -> tuple[float, float]:
@@ -206,47 +237,59 @@ def cpu_name() -> str:
 
 
 def run_bench(seconds: float = 6.0, evals: int = 16) -> dict:
-    """Every figure of the bench, measured in this process (workers for the evals)."""
+    """Every figure of the bench, measured in this process (workers for the evals); each ratio
+    from ROUNDS rounds that interleave its two sides."""
     recording = timing.record_episode(ENV_ID, seed=0, action=default_action())
     workload = timing.Workload(recording)
-    raws, envs, factors, limits, limit_ratios, splits = [], [], [], [], [], []
+    samples: dict[str, list[float]] = {k: [] for k in KEYS}
     for _ in range(ROUNDS):
-        raws.append(raw_steps_per_s(seconds / ROUNDS))
+        raw = raw_steps_per_s(seconds / ROUNDS)
         steps, factor = env_rates(seconds / ROUNDS)
-        envs.append(steps)
-        factors.append(factor)
         limit, ratios = limit_rates(workload, seconds / ROUNDS)
-        limits.append(limit)
-        limit_ratios.extend(ratios)
-        splits.append(workload.split())
+        samples["raw_steps_per_s"].append(raw)
+        samples["env_steps_per_s"].append(steps)
+        samples["ratio"].append(steps / raw)
+        samples["realtime_factor"].append(factor)
+        samples["limit_steps_per_s"].append(limit)
+        samples["limit_ratio"].extend(ratios)
+        for key, value in workload.split().items():
+            samples[key].append(value)
+        samples["loop_us"].append(workload.loop_us())
     workload.close()
-    raw, env = statistics.median(raws), statistics.median(envs)
     spec, genes = bench_genes(evals)
-    e1, _ = evals_per_s(spec, genes, workers=1)
-    e2, startup2 = evals_per_s(spec, genes, workers=2)
-    together = parallel_limit(recording, seconds)
+    startups = []
+    for _ in range(ROUNDS):
+        e1, _ = evals_per_s(spec, genes, workers=1)
+        e2, startup2 = evals_per_s(spec, genes, workers=2)
+        startups.append(startup2)
+        samples["evals_per_s_1"].append(e1)
+        samples["evals_per_s_2"].append(e2)
+        samples["speedup"].append(e2 / e1)
+        samples["parallel_limit"].append(parallel_limit_once(recording, seconds / ROUNDS))
+    samples["parallel_efficiency"], why_not = efficiency(
+        samples["speedup"], samples["parallel_limit"]
+    )
     scenario_genes = genes[: max(2, evals // SCENARIOS)]
     cold, warm = compile_times()
+    values = {k: statistics.median(v) for k, v in samples.items() if v}
+    values["parallel_efficiency"] = values.get("parallel_efficiency")  # None: not measurable
+    values["yaw_run_projected_s"] = YAW_EVALUATIONS / values["evals_per_s_2"] + statistics.median(
+        startups
+    )
+    values["scenarios_per_s_2"] = scenarios_per_s(spec, scenario_genes, workers=2)
+    values["compile_s"], values["compile_warm_s"] = cold, warm
     return {
-        "raw_steps_per_s": raw,
-        "env_steps_per_s": env,
-        "ratio": statistics.median(e / r for e, r in zip(envs, raws, strict=True)),
-        "realtime_factor": statistics.median(factors),
-        "evals_per_s_1": e1,
-        "evals_per_s_2": e2,
-        "speedup": e2 / e1,
-        "yaw_run_projected_s": YAW_EVALUATIONS / e2 + startup2,
-        "limit_steps_per_s": statistics.median(limits),
-        "limit_ratio": statistics.median(limit_ratios),
-        "parallel_limit": together,
-        "parallel_efficiency": e2 / e1 / together,
-        "scenarios_per_s_2": scenarios_per_s(spec, scenario_genes, workers=2),
-        **{k: statistics.median(s[k] for s in splits) for k in splits[0]},
-        "compile_s": cold,
-        "compile_warm_s": warm,
+        **{k: values[k] for k in KEYS},
+        "parallel_efficiency_reason": why_not,
+        "spread": {k: summary(samples[k]) for k in RATIOS if samples[k]},
         "versions": versions(),
         "cpu": f"{cpu_name()} ({os.cpu_count()} logical CPUs)",
     }
+
+
+def efficiency_cell(result: dict) -> str:
+    value = result["parallel_efficiency"]
+    return "n/a (a core was busy)" if value is None else f"{value:.3f}"
 
 
 def format_result(result: dict) -> str:
@@ -262,16 +305,21 @@ def format_result(result: dict) -> str:
         ("limit: open-loop replay (steps/s)", f"{result['limit_steps_per_s']:,.0f}"),
         ("limit ratio env / replay", f"{result['limit_ratio']:.3f}"),
         ("parallel limit, replay in 2 vs 1 process", f"{result['parallel_limit']:.2f}"),
-        ("parallel efficiency speedup / limit", f"{result['parallel_efficiency']:.3f}"),
+        ("parallel efficiency speedup / limit", efficiency_cell(result)),
         ("randomized scenarios/s, 2 workers", f"{result['scenarios_per_s_2']:.3f}"),
         ("control step: controller (us)", f"{result['controller_us']:.1f}"),
         ("control step: read-out (us)", f"{result['readout_us']:.1f}"),
         ("control step: physics (us)", f"{result['physics_us']:.1f}"),
         ("control step: task (us)", f"{result['task_us']:.1f}"),
+        ("episode loop without physics (us/step)", f"{result['loop_us']:.2f}"),
         ("JIT compile, empty cache (s)", f"{result['compile_s']:.2f}"),
         ("JIT compile, from the cache (s)", f"{result['compile_warm_s']:.2f}"),
     ]
     lines = [format_table(None, rows, align="lr")]
+    if result["parallel_efficiency_reason"]:
+        lines.append(f"parallel efficiency {result['parallel_efficiency_reason']}")
+    spreads = ", ".join(f"{k} {v['min']:.3f}-{v['max']:.3f}" for k, v in result["spread"].items())
+    lines.append(f"spread over {ROUNDS} rounds (min-max): {spreads}")
     lines.append(f"cpu: {result['cpu']}")
     return "\n".join(lines)
 

@@ -335,6 +335,15 @@ class TrotController:
         return kn.expected_load(theta, self._prm[kn.P_BLEND_RAD], self._prm[kn.P_HALF_WEIGHT])
 
     # -- the control step -----------------------------------------------------------------------
+    def compiled_arrays(self, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(prm, state, report) for compiled code that calls :func:`kernel.control_step` itself
+        (the episode loop, ``hunter_env/task.py``), with the control period ``dt_s`` packed as
+        :meth:`step` packs it."""
+        if dt_s != self._dt_s:
+            self._dt_s = dt_s
+            kn.pack_period(self._prm, dt_s, self.recognizer)
+        return self._prm, self._state, self._report
+
     def step(
         self,
         dt_s: float,
@@ -351,11 +360,9 @@ class TrotController:
         ``out`` (a float64 array of 12, e.g. MuJoCo's ``data.ctrl``), writes them there and
         returns ``out``.
         """
-        if dt_s != self._dt_s:
-            self._dt_s = dt_s
-            kn.pack_period(self._prm, dt_s, self.recognizer)
+        prm, state, report = self.compiled_arrays(dt_s)
         if type(foot_force_z) is not np.ndarray:
             foot_force_z = np.asarray(foot_force_z, dtype=np.float64)
         q = self._q if out is None else out
-        kn.control_step(self._prm, self._state, self._report, roll, pitch, yaw, foot_force_z, q)
+        kn.control_step(prm, state, report, roll, pitch, yaw, foot_force_z, q)
         return q.tolist() if out is None else out

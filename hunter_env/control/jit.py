@@ -1,6 +1,7 @@
 """Compilation of the controller's functions with numba, and where the compiled code is cached.
 
-Every equation function of ``control/`` is decorated with :func:`jit`: ``numba.njit`` with
+Every equation function of ``control/`` (and the read-out, the course look-ups, the score
+tracker and the task's episode loop beside it) is decorated with :func:`jit`: ``numba.njit`` with
 ``cache=True``. Called from Python on floats or arrays it runs compiled code; called from another
 compiled function (the control step, ``control/kernel.py``) it is inlined there. With the
 environment variable ``NUMBA_DISABLE_JIT=1`` numba leaves every function as written and the same
@@ -10,7 +11,7 @@ The cache lives outside the package, so a read-only install works: in
 ``$NUMBA_CACHE_DIR`` if set, else in the user's cache directory (``$XDG_CACHE_HOME`` or
 ``~/.cache``) under ``hunter_env/numba``, in a subdirectory named by a hash of this package's
 sources and the numba version. Numba checks only the stamp of a function's own file, not of the
-functions it calls in other files; the hash makes any edit of ``control/`` start a fresh cache.
+functions it calls in other files; the hash makes any edit of the package start a fresh cache.
 If no directory is writable the functions are compiled in memory at every start.
 """
 
@@ -23,12 +24,13 @@ from pathlib import Path
 import numba
 
 
-def sources_digest(directory: Path = Path(__file__).parent) -> str:
-    """A hash of the Python sources in ``directory`` (``control/``) and the numba version (16
-    hex digits)."""
+def sources_digest(directory: Path = Path(__file__).parent.parent) -> str:
+    """A hash of the Python sources under ``directory`` (the ``hunter_env`` package: compiled
+    functions live in control/ and beside it, in sensors.py, terrain.py, score.py and task.py)
+    and the numba version (16 hex digits)."""
     digest = hashlib.sha256(numba.__version__.encode())
-    for path in sorted(Path(directory).glob("*.py")):
-        digest.update(path.name.encode())
+    for path in sorted(Path(directory).rglob("*.py")):
+        digest.update(path.relative_to(directory).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 

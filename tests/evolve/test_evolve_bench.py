@@ -1,5 +1,6 @@
-"""evolve bench: the JSON has exactly the documented keys, all finite (no timing thresholds but
-the ones no load can break)."""
+"""evolve bench: the JSON has exactly the documented keys, all finite, each ratio with its spread,
+and no parallel efficiency where it cannot be measured (no timing thresholds but the ones no load
+can break)."""
 
 import json
 import math
@@ -8,7 +9,14 @@ import sys
 
 import pytest
 
-from evolve.commands.bench import KEYS
+from evolve.commands.bench import (
+    KEYS,
+    MIN_PARALLEL_LIMIT,
+    RATIOS,
+    ROUNDS,
+    efficiency,
+    format_result,
+)
 
 
 @pytest.mark.slow
@@ -21,13 +29,20 @@ def test_bench_json_has_the_keys_and_finite_values():
     )
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
-    assert set(result) == {*KEYS, "versions", "cpu"}
+    assert set(result) == {*KEYS, "parallel_efficiency_reason", "spread", "versions", "cpu"}
+    measurable = result["parallel_limit"] >= MIN_PARALLEL_LIMIT
     for key in KEYS:
+        if key == "parallel_efficiency" and not measurable:
+            assert result[key] is None and "a second core was not free" in result[f"{key}_reason"]
+            continue
         assert isinstance(result[key], float) and math.isfinite(result[key]) and result[key] > 0
-    assert result["speedup"] == pytest.approx(result["evals_per_s_2"] / result["evals_per_s_1"])
-    assert result["parallel_efficiency"] == pytest.approx(
-        result["speedup"] / result["parallel_limit"]
-    )
+    for key in RATIOS:  # every ratio from interleaved rounds, its spread around its median
+        if key == "parallel_efficiency" and not measurable:
+            assert key not in result["spread"]
+            continue
+        spread = result["spread"][key]
+        assert spread["min"] <= result[key] == spread["median"] <= spread["max"]
+        assert spread["n"] >= ROUNDS
     # the open-loop replay is MuJoCo alone: the closed loop cannot be much faster than it
     assert result["limit_ratio"] < 1.5
     # an empty cache compiles, a filled one only loads
@@ -44,3 +59,21 @@ def test_bench_rejects_bad_arguments():
             timeout=60,
         )
         assert out.returncode == 2 and "must be" in out.stderr
+
+
+def test_no_parallel_efficiency_is_reported_against_a_busy_core():
+    samples, reason = efficiency([1.9, 1.8, 1.95], [0.98, 1.02, 1.1])
+    assert samples == [] and "1.02 times" in reason and "(< 1.5)" in reason
+    samples, reason = efficiency([1.8, 1.9, 1.6], [1.9, 2.0, 1.6])
+    assert reason is None and samples == pytest.approx([1.8 / 1.9, 0.95, 1.0])
+
+
+def test_the_table_says_why_a_figure_is_missing():
+    result = {k: 1.0 for k in KEYS} | {"parallel_efficiency": None, "cpu": "x (2 logical CPUs)"}
+    result["parallel_efficiency_reason"] = "not measurable: because"
+    result["spread"] = {"ratio": {"median": 1.0, "min": 0.9, "max": 1.1, "n": 3}}
+    table = format_result(result)
+    assert (
+        "n/a (a core was busy)" in table and "parallel efficiency not measurable: because" in table
+    )
+    assert "ratio 0.900-1.100" in table

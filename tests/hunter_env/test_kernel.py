@@ -1,5 +1,6 @@
-"""The compiled control step: the same episode as plain Python (NUMBA_DISABLE_JIT=1), no
-allocation inside the step, the parameter layout, and where the compiled code is cached."""
+"""The compiled control step and episode loop: the same episode as plain Python
+(NUMBA_DISABLE_JIT=1), no allocation inside the step, the parameter layout, and where the
+compiled code is cached."""
 
 import json
 import os
@@ -31,12 +32,15 @@ from hunter_env.sensors import trunk_readout
 from hunter_env.simulation import HunterSim, SimConfig
 from hunter_env.task import TrotTask
 sim = HunterSim(SimConfig(course="slope2"), GaitParams(foot_height_m=0.05, mass_kg=12.0))
-TrotTask().initialize_episode(sim, np.random.default_rng(7), 0.02)
+task = TrotTask()
+sim.add_listener(task)  # the only listener: the steps run in the episode loop (task.py)
+task.initialize_episode(sim, np.random.default_rng(7), 0.02)
 for gait in (GaitParams(foot_height_m=0.05, mass_kg=12.0), GaitParams(stride_m=0.07)):
     sim.set_params(gait)
-    sim.run(150)
+    sim.run(150, task)
 st = sim.controller.state
-print(json.dumps({"jit_disabled": jit_disabled(), "qpos": sim.data.qpos.tolist(),
+print(json.dumps({"jit_disabled": jit_disabled(), "score": task.breakdown(),
+    "time": sim.data.time, "qpos": sim.data.qpos.tolist(),
     "ctrl": sim.data.ctrl.tolist(), "rpy": sim.rpy(), "force": sim.foot_force_n,
     "feet": st.feet_xyz, "stiffness": st.stiffness_n_per_m, "p": st.p_m, "stage": st.stage}))
 """
@@ -154,10 +158,13 @@ def test_numba_cache_dir_is_respected(tmp_path):
     assert index_files(tmp_path / "numba")
 
 
-def test_the_cache_key_follows_every_source_of_control(tmp_path):
-    copy = tmp_path / "control"
-    shutil.copytree(PACKAGE / "control", copy, ignore=shutil.ignore_patterns("__pycache__"))
+@pytest.mark.parametrize("edited", ["control/trajectory.py", "task.py", "terrain.py"])
+def test_the_cache_key_follows_every_source_of_the_package(tmp_path, edited):
+    # compiled functions live in control/ and beside it (the read-out, course look-ups, the
+    # score tracker, the episode loop): an edit of any of them must start a fresh cache
+    copy = tmp_path / "hunter_env"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     assert jit.sources_digest(copy) == jit.sources_digest()
-    with open(copy / "trajectory.py", "a") as f:
+    with open(copy / edited, "a") as f:
         f.write("\n# an edit\n")
     assert jit.sources_digest(copy) != jit.sources_digest()

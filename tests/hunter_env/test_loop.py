@@ -1,0 +1,147 @@
+"""The compiled episode loop (hunter_env/task.py ``run_episode_steps``): the same episode as the
+Python loop, bit for bit, for every way an episode ends; the Python loop wherever the compiled one
+cannot serve (other listeners, no C step)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hunter_env import native
+from hunter_env import task as task_module
+from hunter_env.control.gait import GaitParams
+from hunter_env.simulation import HunterSim, SimConfig
+from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
+
+pytestmark = pytest.mark.skipif(native.MJ_STEP is None, reason="no libmujoco beside the bindings")
+
+
+def episode(compiled: bool, course="slope2", start_x=None, steps=400, poke=None, chunks=3):
+    """Reset with noise, run ``chunks`` calls of ``steps`` control steps (changing the gait in
+    between, as the env does), ``poke(sim)`` before the last; everything the loop touches."""
+    sim = HunterSim(SimConfig(course=course))
+    sim.compiled_loop = compiled
+    task = TrotTask() if start_x is None else TrotTask(start_x=start_x)
+    sim.add_listener(task)
+    task.initialize_episode(sim, np.random.default_rng(5), 0.02)
+    events = []
+    for k, gait in enumerate([GaitParams(), GaitParams(stride_m=0.07), GaitParams()][:chunks]):
+        sim.set_params(gait)
+        if poke is not None and k == chunks - 1:
+            poke(sim)
+        events.append(sim.run(steps, task))
+        if events[-1] is not None:
+            break
+    d, st = sim.data, sim.controller
+    return {
+        "events": events,
+        "time": d.time,
+        "state": (d.qpos.tobytes(), d.qvel.tobytes(), d.ctrl.tobytes(), d.qacc_warmstart.tobytes()),
+        "controller": (st._state.tobytes(), st._report.tobytes()),
+        "readout": (sim.rpy(), sim.foot_force_n),
+        "unstable": sim.unstable,
+        "tracker": (task.tracker.state.tobytes(), task.tracker.ring.tobytes()),
+        "score": task.breakdown(),
+        "has_fallen": task.has_fallen,
+    }
+
+
+def both(**kwargs):
+    compiled, python = episode(True, **kwargs), episode(False, **kwargs)
+    assert compiled == python  # every byte of the state, every float of the score
+    return compiled
+
+
+def test_an_episode_that_runs_out_of_steps_is_the_python_loops_bit_for_bit():
+    run = both()
+    assert run["events"] == [None, None, None]
+    assert run["time"] == pytest.approx(3 * 400 * 0.004)
+    assert run["score"]["S_t"] > 30.0  # it trotted
+
+
+def test_an_episode_that_reaches_the_goal_stops_at_the_same_step():
+    course = HunterSim(SimConfig(course="flat")).course
+    run = both(course="flat", start_x=course.goal_x - 0.12, steps=300)
+    assert run["events"][-1] == REACHED_END and run["time"] < 2 * 300 * 0.004
+
+
+def test_an_episode_that_falls_is_read_at_the_fall_in_both_loops():
+    def drop(sim):  # the trunk 15 cm over the ground: below the fall height at once
+        sim.data.qpos[2] = sim.course.height(float(sim.data.qpos[0])) + 0.15
+        sim.forward()
+
+    run = both(poke=drop)
+    assert run["events"][-1] == FELL and run["has_fallen"]
+    assert run["time"] == pytest.approx(2 * 400 * 0.004 + 0.004)  # the first step of the third
+
+
+def test_a_diverged_state_ends_the_episode_as_unstable_in_both_loops():
+    def diverge(sim):
+        sim.data.qvel[2] = math.nan
+
+    run = both(poke=diverge)
+    assert run["events"][-1] == UNSTABLE and run["unstable"]
+
+
+def test_another_listener_runs_the_steps_in_python_with_the_same_result():
+    class Clock:
+        def __init__(self):
+            self.times = []
+
+        def on_control_step(self, sim):
+            self.times.append(sim.data.time)
+
+    sim = HunterSim(SimConfig(course="slope1"))
+    task, clock = TrotTask(), Clock()
+    sim.add_listener(task)
+    sim.add_listener(clock)
+    task.initialize_episode(sim, np.random.default_rng(5), 0.02)
+    sim.run(250, task)
+    assert len(clock.times) == 250  # the listener saw every step: the Python loop ran
+    alone = HunterSim(SimConfig(course="slope1"))
+    other = TrotTask()
+    alone.add_listener(other)
+    other.initialize_episode(alone, np.random.default_rng(5), 0.02)
+    alone.run(250, other)
+    assert alone.data.qpos.tobytes() == sim.data.qpos.tobytes()
+    assert other.breakdown() == task.breakdown()
+
+
+def test_a_loop_clock_that_is_not_mujocos_is_refused(monkeypatch):
+    # the loop counts data.time itself (timestep per mj_step) to feed the tracker; should a
+    # MuJoCo release advance it otherwise, the run must stop rather than score on a wrong clock
+    real = task_module.run_episode_steps
+
+    def drifting(*args):
+        steps, code, t_s = real(*args)
+        return steps, code, t_s + 1e-12
+
+    sim = HunterSim(SimConfig(course="flat"))
+    task = TrotTask()
+    sim.add_listener(task)
+    task.initialize_episode(sim)
+    assert sim.run(10, task) is None and sim.data.time == pytest.approx(0.04)
+    monkeypatch.setattr(task_module, "run_episode_steps", drifting)
+    with pytest.raises(RuntimeError, match="counted time .* MuJoCo 0.08"):
+        sim.run(10, task)
+
+
+def test_the_loop_allocates_nothing_per_step():
+    from numba.core.runtime import _nrt_python, rtsys
+
+    sim = HunterSim(SimConfig(course="slope1"))
+    task = TrotTask()
+    sim.add_listener(task)
+    task.initialize_episode(sim)
+    sim.run(5, task)  # compiled (or loaded) before counting
+
+    def allocations(steps):
+        _nrt_python.memsys_enable_stats()
+        try:
+            before = rtsys.get_allocation_stats().alloc
+            assert sim.run(steps, task) is None
+            return rtsys.get_allocation_stats().alloc - before
+        finally:
+            _nrt_python.memsys_disable_stats()
+
+    assert allocations(500) == allocations(5)  # what a call costs, not a step
