@@ -37,8 +37,17 @@ LOGBOOK_FILE = "logbook.csv"
 HALL_OF_FAME_FILE = "hall_of_fame.json"
 BEST_FILE = "best.json"
 FITNESS_FIGURE = "fitness.png"
-#: the logbook's wall-clock columns (the only ones that differ between equivalent runs)
-TIMING_COLUMNS = ("wall_s", "evals_per_s")
+#: the logbook's wall-clock columns (the only ones that differ between equivalent runs): the
+#: generation's wall seconds (checkpoint aside) and evaluations per second, then where the wall
+#: seconds went (:func:`evolve.ga.run.generation_times`)
+TIMING_COLUMNS = (
+    "wall_s",
+    "evals_per_s",
+    "simulate_s",
+    "wait_s",
+    "bookkeeping_s",
+    "checkpoint_s",
+)
 #: the logbook's columns of the generation's best individual's scenarios: how many of its K
 #: reached the end, how many fell (K = 1 too: 0 or 1)
 SCENARIO_COLUMNS = ("best_reached", "best_fell")

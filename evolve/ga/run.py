@@ -80,14 +80,17 @@ def _evaluate(
     tb, invalid: list, state: GAState, reuse: bool, gen: int, spec: EvalSpec
 ) -> tuple[int, int]:
     """Give each individual of ``invalid`` its fitness, score and status through the toolbox's
-    map/evaluate; returns (episodes simulated, failed ones among them).
+    map/evaluate; returns (episodes simulated, failed ones among them, (wall seconds of the
+    evaluations, the seconds the workers spent in their episodes, summed)).
 
     With ``reuse``, each distinct genome is simulated once per run and its result looked up
     afterwards (``state.known``); without, every individual is simulated, as in DEAP's
     ``eaSimple``."""
     keys = [tuple(ind) for ind in invalid]
     todo = [k for k in dict.fromkeys(keys) if k not in state.known] if reuse else keys
+    t0 = time.perf_counter()
     results = tb.map(tb.evaluate, [list(k) for k in todo])
+    times = (time.perf_counter() - t0, sum(r.seconds for r in results))
     failed = _log_failures(gen, todo, results, spec)
     if len(results) >= 2 and all(r.status in ("error", "lost") for r in results):
         raise RunError(
@@ -104,7 +107,23 @@ def _evaluate(
         ind.fitness.values = (res.fitness,)
         ind.score, ind.status, ind.generation = res.score, res.status, found
         ind.scenarios = list(res.scenarios)  # plain data: a checkpoint holds JSON
-    return len(todo), failed
+    return len(todo), failed, times
+
+
+def generation_times(wall_s: float, eval_s: float, simulate_s: float, workers: int) -> dict:
+    """Where a generation's wall seconds went (the logbook's timing columns, docs/evolve.md
+    "The logbook"): ``simulate_s``, the seconds the workers spent in episodes, summed;
+    ``wait_s``, the part of the evaluations' wall time not covered by simulating on every
+    worker (dispatch, results coming back, workers idle while the last episodes finish);
+    ``bookkeeping_s``, the GA's own work outside the evaluations (selection, variation,
+    statistics, hall of fame); ``checkpoint_s``, writing the checkpoint (set after it is
+    written). wall_s = simulate_s / workers + wait_s + bookkeeping_s."""
+    return {
+        "simulate_s": simulate_s,
+        "wait_s": eval_s - simulate_s / max(workers, 1),
+        "bookkeeping_s": wall_s - eval_s,
+        "checkpoint_s": 0.0,
+    }
 
 
 def evolve(
@@ -146,7 +165,9 @@ def evolve(
             offspring = tb.select(state.population, ga.population - ga.elitism)
             offspring = algorithms.varAnd(offspring, tb, ga.crossover_prob, ga.mutation_prob)
         invalid = [ind for ind in offspring if not ind.fitness.valid]
-        evals, failed = _evaluate(tb, invalid, state, ga.reuse_fitness, gen, spec)
+        evals, failed, (eval_s, simulate_s) = _evaluate(
+            tb, invalid, state, ga.reuse_fitness, gen, spec
+        )
         population = elites + offspring
         state.hall_of_fame.update(population)
         best = tools.selBest(population, 1)[0]
@@ -163,13 +184,17 @@ def evolve(
             "best_fell": fell,
             "wall_s": wall,
             "evals_per_s": evals / wall if wall > 0 else 0.0,
+            **generation_times(wall, eval_s, simulate_s, backend.workers),
         }
         state.logbook.record(**record)
         state.generation, state.population = gen, population
         state.random_state = random.getstate()
         state.evaluations += evals
         state.failures += failed
+        t_save = time.perf_counter()
         save_checkpoint(run_dir, state, config, code_versions)
+        # the checkpoint's own copy of this row says 0: a file cannot hold the time it took
+        state.logbook[-1]["checkpoint_s"] = time.perf_counter() - t_save
         write_outputs(run_dir, config, spec, state, code_versions)
         walls = [row["wall_s"] for row in state.logbook]
         left = (ga.generations - gen) * (sum(walls) / len(walls))

@@ -110,6 +110,11 @@ def test_files_of_a_run(reference):
     assert all(int(r["evals"]) + int(r["reused"]) <= 7 for r in rows[1:])
     maxima = [float(r["max"]) for r in rows]
     assert maxima == sorted(maxima)  # elitism: the best never gets worse
+    for r in rows:  # where each generation's time went, on the reference's 2 workers
+        t = {k: float(r[k]) for k in TIMING_COLUMNS}
+        assert t["simulate_s"] > 0 and t["bookkeeping_s"] >= 0 and t["checkpoint_s"] > 0
+        parts = t["simulate_s"] / 2 + t["wait_s"] + t["bookkeeping_s"]
+        assert parts == pytest.approx(t["wall_s"], rel=1e-9)
     best = json.loads((run_dir / "best.json").read_text())
     assert best["fitness"] == pytest.approx(maxima[-1], rel=1e-12)
     assert best["fitness"] == state.hall_of_fame[0].fitness.values[0]
