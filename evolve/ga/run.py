@@ -110,19 +110,24 @@ def _evaluate(
     return len(todo), failed, times
 
 
-def generation_times(wall_s: float, eval_s: float, simulate_s: float, workers: int) -> dict:
+def generation_times(
+    wall_s: float, eval_s: float, simulate_s: float, workers: int, checkpoint_s: float
+) -> dict:
     """Where a generation's wall seconds went (the logbook's timing columns, docs/evolve.md
-    "The logbook"): ``simulate_s``, the seconds the workers spent in episodes, summed;
-    ``wait_s``, the part of the evaluations' wall time not covered by simulating on every
-    worker (dispatch, results coming back, workers idle while the last episodes finish);
-    ``bookkeeping_s``, the GA's own work outside the evaluations (selection, variation,
-    statistics, hall of fame); ``checkpoint_s``, writing the checkpoint (set after it is
-    written). wall_s = simulate_s / workers + wait_s + bookkeeping_s."""
+    "Outputs"): ``simulate_s``, the seconds the workers spent in episodes, summed; ``wait_s``,
+    the part of the evaluations' wall time not covered by simulating on every worker (dispatch,
+    results coming back, workers idle while the last episodes finish); ``bookkeeping_s``, the
+    GA's own work outside the evaluations (selection, variation, statistics, hall of fame), so
+    that wall_s = simulate_s / workers + wait_s + bookkeeping_s; and ``checkpoint_s``, the
+    seconds between the previous row and this generation's start: writing the previous
+    generation's checkpoint and outputs (about 0 for the first generation a process runs: a
+    checkpoint cannot hold the time it takes to write itself, so each row holds its
+    predecessor's)."""
     return {
         "simulate_s": simulate_s,
         "wait_s": eval_s - simulate_s / max(workers, 1),
         "bookkeeping_s": wall_s - eval_s,
-        "checkpoint_s": 0.0,
+        "checkpoint_s": checkpoint_s,
     }
 
 
@@ -153,7 +158,7 @@ def evolve(
             0, [], toolbox.make_hall_of_fame(ga.hall_of_fame), logbook, random.getstate()
         )
     random.setstate(state.random_state)
-    run_start = time.perf_counter()
+    run_start = recorded = time.perf_counter()  # recorded: when the last row was
     done_before = sum(row["wall_s"] for row in state.logbook)
 
     for gen in range(state.generation + 1, ga.generations + 1):
@@ -184,17 +189,15 @@ def evolve(
             "best_fell": fell,
             "wall_s": wall,
             "evals_per_s": evals / wall if wall > 0 else 0.0,
-            **generation_times(wall, eval_s, simulate_s, backend.workers),
+            **generation_times(wall, eval_s, simulate_s, backend.workers, t0 - recorded),
         }
         state.logbook.record(**record)
         state.generation, state.population = gen, population
         state.random_state = random.getstate()
         state.evaluations += evals
         state.failures += failed
-        t_save = time.perf_counter()
+        recorded = time.perf_counter()
         save_checkpoint(run_dir, state, config, code_versions)
-        # the checkpoint's own copy of this row says 0: a file cannot hold the time it took
-        state.logbook[-1]["checkpoint_s"] = time.perf_counter() - t_save
         write_outputs(run_dir, config, spec, state, code_versions)
         walls = [row["wall_s"] for row in state.logbook]
         left = (ga.generations - gen) * (sum(walls) / len(walls))

@@ -427,7 +427,7 @@ def test_a_truncated_or_foreign_best_json_exits_2_naming_the_file_and_the_key(
     ("cut_to", "problem"),
     [
         (-10, "ends in the middle of line 3 (truncated)"),
-        (None, "line 2: 3 fields, the header has 16 (truncated, or not a logbook.csv of evolve)"),
+        (None, "line 2: 3 fields, the header has 20 (truncated, or not a logbook.csv of evolve)"),
     ],
 )
 def test_a_truncated_logbook_exits_2_naming_the_file_and_line(

@@ -112,9 +112,12 @@ def test_files_of_a_run(reference):
     assert maxima == sorted(maxima)  # elitism: the best never gets worse
     for r in rows:  # where each generation's time went, on the reference's 2 workers
         t = {k: float(r[k]) for k in TIMING_COLUMNS}
-        assert t["simulate_s"] > 0 and t["bookkeeping_s"] >= 0 and t["checkpoint_s"] > 0
+        assert t["simulate_s"] > 0 and t["bookkeeping_s"] >= 0
         parts = t["simulate_s"] / 2 + t["wait_s"] + t["bookkeeping_s"]
         assert parts == pytest.approx(t["wall_s"], rel=1e-9)
+    # each row holds the writing of the checkpoint before it; the first had none before it
+    assert float(rows[0]["checkpoint_s"]) < 0.05
+    assert all(0 < float(r["checkpoint_s"]) < 5.0 for r in rows[1:])
     best = json.loads((run_dir / "best.json").read_text())
     assert best["fitness"] == pytest.approx(maxima[-1], rel=1e-12)
     assert best["fitness"] == state.hall_of_fame[0].fitness.values[0]
