@@ -8,7 +8,10 @@ score) is the task, :class:`hunter_env.task.TrotTask`, which starts each episode
 (:meth:`~HunterSim.advance`) and reads the sensors again (:meth:`~HunterSim.sense`);
 :meth:`HunterSim.run` is the one stepping loop (the env, the demo, the recordings and the paper
 studies all use it). The controller step and the read-out are compiled
-(``hunter_env/control/kernel.py``, :func:`hunter_env.sensors.trunk_readout`).
+(``hunter_env/control/kernel.py``, :func:`hunter_env.sensors.trunk_readout`); when the task is
+the only listener, :meth:`HunterSim.run` hands the steps to the task's compiled episode loop
+(:meth:`hunter_env.task.TrotTask.run`: controller, MuJoCo's C step, read-out and the task's
+sample in one call), bit for bit the same steps without a Python call per control step.
 
 Listeners (``sim.add_listener(obj)``) observe the loop: ``obj.on_control_step(sim)`` after every
 control step, ``obj.on_physics_step(sim)`` after every physics step. Both are optional; while no

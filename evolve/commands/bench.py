@@ -64,7 +64,9 @@ from evolve.config.load import load_config
 from evolve.evaluation.batch import evaluate_genes
 from evolve.evaluation.fitness import EvalSpec
 from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
+from evolve.ga.progress import Meter
 from evolve.records.provenance import versions
+from evolve.records.streams import output
 from hunter_env import timing
 from hunter_env.env import default_action
 from hunter_env.model import build_model
@@ -236,16 +238,33 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-def run_bench(seconds: float = 6.0, evals: int = 16) -> dict:
+#: the measurements of a bench, for its progress line: ROUNDS x (raw, env, limit, split and loop)
+#: and ROUNDS x (1 worker, 2 workers, parallel limit), then the scenarios and the compilations
+MEASUREMENTS = 4 * ROUNDS + 3 * ROUNDS + 2
+
+
+def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None) -> dict:
     """Every figure of the bench, measured in this process (workers for the evals); each ratio
-    from ROUNDS rounds that interleave its two sides."""
+    from ROUNDS rounds that interleave its two sides. ``meter``: shown the measurements done
+    (of :data:`MEASUREMENTS`)."""
+    done = 0
+
+    def measured(n: int = 1) -> None:
+        nonlocal done
+        done += n
+        if meter is not None:
+            meter.update(done)
+
     recording = timing.record_episode(ENV_ID, seed=0, action=default_action())
     workload = timing.Workload(recording)
     samples: dict[str, list[float]] = {k: [] for k in KEYS}
     for _ in range(ROUNDS):
         raw = raw_steps_per_s(seconds / ROUNDS)
+        measured()
         steps, factor = env_rates(seconds / ROUNDS)
+        measured()
         limit, ratios = limit_rates(workload, seconds / ROUNDS)
+        measured()
         samples["raw_steps_per_s"].append(raw)
         samples["env_steps_per_s"].append(steps)
         samples["ratio"].append(steps / raw)
@@ -255,28 +274,34 @@ def run_bench(seconds: float = 6.0, evals: int = 16) -> dict:
         for key, value in workload.split().items():
             samples[key].append(value)
         samples["loop_us"].append(workload.loop_us())
+        measured()
     workload.close()
     spec, genes = bench_genes(evals)
     startups = []
     for _ in range(ROUNDS):
         e1, _ = evals_per_s(spec, genes, workers=1)
+        measured()
         e2, startup2 = evals_per_s(spec, genes, workers=2)
+        measured()
         startups.append(startup2)
         samples["evals_per_s_1"].append(e1)
         samples["evals_per_s_2"].append(e2)
         samples["speedup"].append(e2 / e1)
         samples["parallel_limit"].append(parallel_limit_once(recording, seconds / ROUNDS))
+        measured()
     samples["parallel_efficiency"], why_not = efficiency(
         samples["speedup"], samples["parallel_limit"]
     )
     scenario_genes = genes[: max(2, evals // SCENARIOS)]
     cold, warm = compile_times()
+    measured()
     values = {k: statistics.median(v) for k, v in samples.items() if v}
     values["parallel_efficiency"] = values.get("parallel_efficiency")  # None: not measurable
     values["yaw_run_projected_s"] = YAW_EVALUATIONS / values["evals_per_s_2"] + statistics.median(
         startups
     )
     values["scenarios_per_s_2"] = scenarios_per_s(spec, scenario_genes, workers=2)
+    measured()
     values["compile_s"], values["compile_warm_s"] = cold, warm
     return {
         **{k: values[k] for k in KEYS},
@@ -353,6 +378,7 @@ def main(args: argparse.Namespace) -> int:
         problems.append(f"--evals must be >= 2 (two workers need work), got {args.evals}")
     if problems:
         raise ConfigError(problems, source="evolve bench")
-    result = run_bench(args.seconds, args.evals)
-    print(json.dumps(result) if args.json else format_result(result))
+    meter = Meter("bench", MEASUREMENTS, "measurements", every_s=5.0)
+    result = run_bench(args.seconds, args.evals, meter)
+    output(json.dumps(result) if args.json else format_result(result))
     return 0

@@ -11,6 +11,7 @@ import pytest
 
 from evolve.commands.bench import (
     KEYS,
+    MEASUREMENTS,
     MIN_PARALLEL_LIMIT,
     RATIOS,
     ROUNDS,
@@ -28,6 +29,7 @@ def test_bench_json_has_the_keys_and_finite_values():
         timeout=300,
     )
     assert out.returncode == 0, out.stderr
+    assert f"bench: {MEASUREMENTS}/{MEASUREMENTS} measurements  elapsed" in out.stderr  # progress
     result = json.loads(out.stdout)
     assert set(result) == {*KEYS, "parallel_efficiency_reason", "spread", "versions", "cpu"}
     measurable = result["parallel_limit"] >= MIN_PARALLEL_LIMIT
