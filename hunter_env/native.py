@@ -9,8 +9,9 @@ objects (their ``_address``). :data:`MJ_STEP` is None where that library cannot 
 loop then runs in Python (:meth:`hunter_env.simulation.HunterSim.run`).
 
 One difference: a MuJoCo *error* (not a warning: e.g. its arena overflowing) inside the compiled
-loop cannot be turned into a Python exception and ends the process; warnings, which is what a
-diverging state raises, are counted as before and end the episode as UNSTABLE.
+loop cannot be turned into a Python exception: MuJoCo prints it and ends the process (in
+``evolve run``, a lost worker); warnings, which is what a diverging state raises, are counted as
+before and end the episode as UNSTABLE.
 """
 
 from __future__ import annotations
@@ -32,16 +33,28 @@ def _library_path() -> Path | None:
     return found[0] if found else None
 
 
-def _function(name: str):
-    """``void name(const mjModel*, mjData*)`` of that library as a ctypes function, or None."""
+def _library() -> ctypes.CDLL | None:
+    """That library, if it is the bindings' own release (its ``mj_versionString`` says so)."""
     path = _library_path()
     if path is None:
         return None
     try:
         library = ctypes.CDLL(str(path))
-        return ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)((name, library))
+        library.mj_versionString.restype = ctypes.c_char_p
+        same = library.mj_versionString().decode() == mujoco.mj_versionString()
     except (OSError, AttributeError):
         return None
+    return library if same else None
+
+
+_LIBRARY = _library()
+
+
+def _function(name: str):
+    """``void name(const mjModel*, mjData*)`` of that library as a ctypes function, or None."""
+    if _LIBRARY is None:
+        return None
+    return ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)((name, _LIBRARY))
 
 
 #: ``void mj_step(const mjModel* m, mjData* d)``, callable from compiled code (None: unavailable)

@@ -248,9 +248,10 @@ class HunterSim:
         listener of this sim with a ``last_event``, e.g. a TrotTask); returns that event, or None
         when the steps ran out (or without a task).
 
-        When ``task`` is the only listener and offers a compiled loop (``task.run(sim, n)``, as
-        :meth:`hunter_env.task.TrotTask.run`), the steps run there in one call, bit for bit the
-        same; otherwise (other listeners, or :attr:`compiled_loop` False) one by one in Python."""
+        When ``task`` is the only listener and says it runs compiled (``task.runs_compiled``
+        and ``task.run(sim, n)``, as :class:`hunter_env.task.TrotTask`, not a subclass that
+        overrides its sample), the steps run there in one call, bit for bit the same; otherwise
+        (other listeners, or :attr:`compiled_loop` False) one by one in Python."""
         step = self.control_step
         if task is None:
             for _ in range(control_steps):
@@ -260,7 +261,7 @@ class HunterSim:
             raise ValueError(
                 "the task is not a listener of this simulation: sim.add_listener(task) first"
             )
-        if self.compiled_loop and len(self._listeners) == 1 and hasattr(task, "run"):
+        if self.compiled_loop and len(self._listeners) == 1 and getattr(task, "runs_compiled", 0):
             return task.run(self, control_steps)
         for _ in range(control_steps):
             step()

@@ -20,6 +20,7 @@ until the next :meth:`TrotTask.initialize_episode`.
 from __future__ import annotations
 
 import math
+import operator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -88,7 +89,7 @@ def task_sample(task, tracker, t_s, unstable, x, z, roll, pitch, yaw):
     return event_code(k, xb, zb, unstable, x, z, roll, pitch)
 
 
-@jit
+@jit(nogil=True)
 def run_episode_steps(
     n, mj_step, model, data, nsub, timestep, t_s, controller, sensed, task, tracker
 ):
@@ -202,6 +203,9 @@ class TrotTask:
         ``HunterSim.run(control_steps, task)`` does in Python; stops at the first event and
         returns it (None when the steps ran out). ``sim`` must have this task as its only
         listener (HunterSim.run checks) and :data:`hunter_env.native.MJ_STEP` must exist."""
+        control_steps = operator.index(control_steps)  # a TypeError for 2.7, as range() gives
+        if control_steps <= 0:
+            return None
         m, d = sim.model, sim.data
         start = d.time
         steps, code, t_s = run_episode_steps(
@@ -220,6 +224,18 @@ class TrotTask:
             )
         self._set_event(EVENTS[code])
         return self.last_event
+
+    @property
+    def runs_compiled(self) -> bool:
+        """Whether :meth:`run` can take a simulation's steps (``HunterSim.run`` asks): MuJoCo's C
+        step was found, and this is a TrotTask's own sample, not a subclass's override of
+        :meth:`on_control_step` (the loop would skip it) nor a task with an ``on_physics_step``."""
+        cls = type(self)
+        return (
+            native.MJ_STEP is not None
+            and cls.on_control_step is TrotTask.on_control_step
+            and getattr(self, "on_physics_step", None) is None
+        )
 
     def loop_arrays(self) -> tuple[tuple, tuple]:
         """What the compiled loop reads and updates of this task: its constants and the

@@ -152,11 +152,14 @@ class Workload:
         us = 1e6 * totals / self.recording.control_steps
         return dict(zip(SPLIT_KEYS, us.tolist(), strict=True))
 
-    def loop_us(self) -> float:
+    def loop_us(self) -> float | None:
         """Microseconds per control step of the compiled episode loop with the physics taken
         out (:data:`hunter_env.native.NO_PHYSICS` in place of ``mj_step``, the state frozen at
         the reset): the controller, the read-out and the task together, as the env runs them
-        (:func:`hunter_env.task.run_episode_steps`)."""
+        (:func:`hunter_env.task.run_episode_steps`); None where the loop cannot run (MuJoCo's C
+        library not found: the env runs its steps in Python)."""
+        if native.NO_PHYSICS is None:
+            return None
         sim = self._reset()
         task = self.env.unwrapped.task
         sim.set_params(gait_of(self._action, sim.params))

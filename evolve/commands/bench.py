@@ -19,9 +19,10 @@
   the env's physics steps per second on that episode over the limit's, the median over pairs of
   runs (the episode through the env, then its replay);
 - ``parallel_limit``: the replay's total throughput in two processes at once over one process's;
-  ``parallel_efficiency``: ``speedup`` / parallel_limit, or null when parallel_limit is below
-  ``MIN_PARALLEL_LIMIT`` (1.5: a second core was not free, and a speedup cannot be judged against
-  a limit near 1), with the reason in ``parallel_efficiency_reason`` (null when measured);
+  ``parallel_efficiency``: ``speedup`` / parallel_limit of the rounds whose parallel_limit is at
+  least ``MIN_PARALLEL_LIMIT`` (1.5; below it a second core was not free, and a speedup cannot be
+  judged against a limit near 1), or null when no round's is, with the reason in
+  ``parallel_efficiency_reason`` (null when measured);
 - ``scenarios_per_s_2``: randomized-scenario episodes per second with 2 workers (the robust
   tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
   with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
@@ -209,16 +210,16 @@ def summary(samples: list[float]) -> dict[str, float | int]:
 
 
 def efficiency(speedups: list[float], limits: list[float]) -> tuple[list[float], str | None]:
-    """The parallel efficiency of each round (speedup / parallel limit), or no samples and the
-    reason when the median limit shows that two processes did not get two cores."""
-    limit = statistics.median(limits)
-    if limit < MIN_PARALLEL_LIMIT:
-        return [], (
-            f"not measurable: two replaying processes ran {limit:.2f} times one's throughput "
-            f"(< {MIN_PARALLEL_LIMIT}), so a second core was not free; the speedup of 2 workers "
-            "cannot be judged against it"
-        )
-    return [s / lim for s, lim in zip(speedups, limits, strict=True)], None
+    """The parallel efficiency (speedup / parallel limit) of each round whose limit shows two
+    free cores (>= MIN_PARALLEL_LIMIT), or no samples and the reason when no round does."""
+    kept = [s / lim for s, lim in zip(speedups, limits, strict=True) if lim >= MIN_PARALLEL_LIMIT]
+    if kept:
+        return kept, None
+    return [], (
+        f"not measurable: two replaying processes ran {statistics.median(limits):.2f} times one's "
+        f"throughput (< {MIN_PARALLEL_LIMIT} in every round), so a second core was not free; "
+        "the speedup of 2 workers cannot be judged against it"
+    )
 
 
 def compile_times() -> tuple[float, float]:
@@ -273,7 +274,8 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
         samples["limit_ratio"].extend(ratios)
         for key, value in workload.split().items():
             samples[key].append(value)
-        samples["loop_us"].append(workload.loop_us())
+        loop = workload.loop_us()  # None without MuJoCo's C library: the JSON says null
+        samples["loop_us"] += [] if loop is None else [loop]
         measured()
     workload.close()
     spec, genes = bench_genes(evals)
@@ -296,7 +298,8 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     cold, warm = compile_times()
     measured()
     values = {k: statistics.median(v) for k, v in samples.items() if v}
-    values["parallel_efficiency"] = values.get("parallel_efficiency")  # None: not measurable
+    for key in ("parallel_efficiency", "loop_us"):
+        values[key] = values.get(key)  # None: not measurable here
     values["yaw_run_projected_s"] = YAW_EVALUATIONS / values["evals_per_s_2"] + statistics.median(
         startups
     )
@@ -310,6 +313,11 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
         "versions": versions(),
         "cpu": f"{cpu_name()} ({os.cpu_count()} logical CPUs)",
     }
+
+
+def loop_cell(result: dict) -> str:
+    value = result["loop_us"]
+    return "n/a (no compiled loop here)" if value is None else f"{value:.2f}"
 
 
 def efficiency_cell(result: dict) -> str:
@@ -336,15 +344,17 @@ def format_result(result: dict) -> str:
         ("control step: read-out (us)", f"{result['readout_us']:.1f}"),
         ("control step: physics (us)", f"{result['physics_us']:.1f}"),
         ("control step: task (us)", f"{result['task_us']:.1f}"),
-        ("episode loop without physics (us/step)", f"{result['loop_us']:.2f}"),
+        ("episode loop without physics (us/step)", loop_cell(result)),
         ("JIT compile, empty cache (s)", f"{result['compile_s']:.2f}"),
         ("JIT compile, from the cache (s)", f"{result['compile_warm_s']:.2f}"),
     ]
     lines = [format_table(None, rows, align="lr")]
     if result["parallel_efficiency_reason"]:
         lines.append(f"parallel efficiency {result['parallel_efficiency_reason']}")
-    spreads = ", ".join(f"{k} {v['min']:.3f}-{v['max']:.3f}" for k, v in result["spread"].items())
-    lines.append(f"spread over {ROUNDS} rounds (min-max): {spreads}")
+    spreads = ", ".join(
+        f"{k} {v['min']:.3f}-{v['max']:.3f} ({v['n']})" for k, v in result["spread"].items()
+    )
+    lines.append(f"spread (min-max of the samples, their number): {spreads}")
     lines.append(f"cpu: {result['cpu']}")
     return "\n".join(lines)
 

@@ -22,7 +22,7 @@ from deap import creator
 
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
 from evolve.ga.checkpoint_format import Content
-from evolve.ga.toolbox import logbook_header
+from evolve.ga.toolbox import LATER_TIMING_COLUMNS, logbook_header
 from evolve.records.safejson import MB
 
 #: the size a checkpoint may have beyond its evaluations
@@ -110,8 +110,10 @@ def _known(content: Content, config: RunConfig) -> list[str]:
 
 def _logbook(content: Content, config: RunConfig) -> list[str]:
     header, logbook = logbook_header(config.gene_names), content.logbook
-    if logbook.header != header:
+    older = [c for c in header if c not in LATER_TIMING_COLUMNS]  # an older evolve's logbook
+    if logbook.header not in (header, older):
         return [f"logbook.header: {logbook.header!r}; the run's columns are {header}"]
+    header = logbook.header
     out = []
     if len(logbook.rows) != content.generation:
         out.append(f"logbook: {len(logbook.rows)} rows for {content.generation} generations")

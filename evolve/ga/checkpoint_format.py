@@ -280,8 +280,10 @@ def decode(content: Content) -> tuple[dict[str, Any], str, dict[str, str]]:
     ):
         raise FormatError("unexpected content: hall_of_fame: over maxsize, or not best first")
     logbook = tools.Logbook()
-    logbook.header = content.logbook.header
-    logbook.extend(content.logbook.rows)
+    header = content.logbook.header
+    later = [c for c in toolbox.LATER_TIMING_COLUMNS if header and c not in header]
+    logbook.header = header + later if later else header  # an older evolve's: its cells empty
+    logbook.extend([{**row, **dict.fromkeys(later)} for row in content.logbook.rows])
     known = {}
     for i, entry in enumerate(content.known):
         try:

@@ -87,6 +87,9 @@ TIMING_COLUMNS = (
     "bookkeeping_s",
     "checkpoint_s",
 )
+#: the timing columns an older evolve's logbook lacks (added 2026-12-18): a checkpoint without
+#: them still resumes, its old rows with those cells empty
+LATER_TIMING_COLUMNS = TIMING_COLUMNS[2:]
 #: the logbook's columns of the generation's best individual's scenarios: how many of its K
 #: reached the end, how many fell (K = 1 too: 0 or 1)
 SCENARIO_COLUMNS = ("best_reached", "best_fell")

@@ -47,15 +47,19 @@ def cache_dir() -> str:
 CACHE_DIR = cache_dir()
 
 
-def jit(function):
+def jit(function=None, *, nogil: bool = False):
     """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (in memory if no cache
-    directory can be written); the function itself under ``NUMBA_DISABLE_JIT=1``."""
+    directory can be written); the function itself under ``NUMBA_DISABLE_JIT=1``. ``nogil``:
+    the compiled code releases the GIL while it runs (``@jit(nogil=True)``: the episode loop,
+    which runs a whole env step, so that the process's other threads keep running)."""
+    if function is None:
+        return lambda f: jit(f, nogil=nogil)
     saved = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = CACHE_DIR  # read once, when the dispatcher picks its cache
     try:
-        return numba.njit(cache=True)(function)
+        return numba.njit(cache=True, nogil=nogil)(function)
     except RuntimeError:  # numba found no writable cache directory at all
-        return numba.njit(function)
+        return numba.njit(nogil=nogil)(function)
     finally:
         numba.config.CACHE_DIR = saved
 

@@ -12,7 +12,6 @@ import pytest
 from evolve.commands.bench import (
     KEYS,
     MEASUREMENTS,
-    MIN_PARALLEL_LIMIT,
     RATIOS,
     ROUNDS,
     efficiency,
@@ -32,19 +31,18 @@ def test_bench_json_has_the_keys_and_finite_values():
     assert f"bench: {MEASUREMENTS}/{MEASUREMENTS} measurements  elapsed" in out.stderr  # progress
     result = json.loads(out.stdout)
     assert set(result) == {*KEYS, "parallel_efficiency_reason", "spread", "versions", "cpu"}
-    measurable = result["parallel_limit"] >= MIN_PARALLEL_LIMIT
     for key in KEYS:
-        if key == "parallel_efficiency" and not measurable:
-            assert result[key] is None and "a second core was not free" in result[f"{key}_reason"]
+        if key == "parallel_efficiency" and result[key] is None:  # no round had two free cores
+            assert "a second core was not free" in result[f"{key}_reason"]
+            assert key not in result["spread"]
             continue
         assert isinstance(result[key], float) and math.isfinite(result[key]) and result[key] > 0
     for key in RATIOS:  # every ratio from interleaved rounds, its spread around its median
-        if key == "parallel_efficiency" and not measurable:
-            assert key not in result["spread"]
+        if key == "parallel_efficiency" and result[key] is None:
             continue
         spread = result["spread"][key]
         assert spread["min"] <= result[key] == spread["median"] <= spread["max"]
-        assert spread["n"] >= ROUNDS
+        assert spread["n"] >= (1 if key == "parallel_efficiency" else ROUNDS)
     # the open-loop replay is MuJoCo alone: the closed loop cannot be much faster than it
     assert result["limit_ratio"] < 1.5
     # an empty cache compiles, a filled one only loads
@@ -65,9 +63,12 @@ def test_bench_rejects_bad_arguments():
 
 def test_no_parallel_efficiency_is_reported_against_a_busy_core():
     samples, reason = efficiency([1.9, 1.8, 1.95], [0.98, 1.02, 1.1])
-    assert samples == [] and "1.02 times" in reason and "(< 1.5)" in reason
+    assert samples == [] and "1.02 times" in reason and "(< 1.5 in every round)" in reason
     samples, reason = efficiency([1.8, 1.9, 1.6], [1.9, 2.0, 1.6])
     assert reason is None and samples == pytest.approx([1.8 / 1.9, 0.95, 1.0])
+    # a round whose own limit shows a busy core gives no sample, even if the others do
+    samples, reason = efficiency([1.80, 1.78, 1.79], [1.95, 1.90, 1.02])
+    assert reason is None and samples == pytest.approx([1.80 / 1.95, 1.78 / 1.90])
 
 
 def test_the_table_says_why_a_figure_is_missing():
@@ -78,4 +79,4 @@ def test_the_table_says_why_a_figure_is_missing():
     assert (
         "n/a (a core was busy)" in table and "parallel efficiency not measurable: because" in table
     )
-    assert "ratio 0.900-1.100" in table
+    assert "ratio 0.900-1.100 (3)" in table

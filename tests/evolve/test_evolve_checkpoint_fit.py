@@ -4,6 +4,7 @@ what is wrong, and nothing changed; a checkpoint larger than its run can write i
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import shutil
@@ -17,6 +18,7 @@ from evolve.config.load import validate_config
 from evolve.ga import run
 from evolve.ga.checkpoint import checkpoint_path
 from evolve.ga.checkpoint_fit import size_limit
+from evolve.ga.toolbox import LATER_TIMING_COLUMNS
 from evolve.records.safejson import MB
 
 GENES = "stride_m, foot_height_m, initial_position_m, bending_m"
@@ -100,7 +102,7 @@ CASES = {
         lambda c: c["logbook"].update(rows=[{"gen": r["gen"]} for r in c["logbook"]["rows"]]),
         "logbook.rows.0: no column evals, reused, failed, min, mean, max, std, best_stride_m, "
         "best_foot_height_m, best_initial_position_m, best_bending_m, best_reached, best_fell, "
-        "wall_s, evals_per_s",
+        "wall_s, evals_per_s, simulate_s, wait_s, bookkeeping_s, checkpoint_s",
     ),
     "scenarios 5 where K is 1": (
         each_individual(
@@ -173,3 +175,26 @@ def test_a_checkpoint_over_its_runs_size_is_skipped_unread(stopped, tmp_path, ca
         f"{limit / MB:.3g} MB that a checkpoint may be; evolve does not read it; resuming from "
         "checkpoints/gen-0001.json\n"
     ) in err
+
+
+def test_an_older_evolves_checkpoint_without_the_later_timing_columns_resumes(stopped, tmp_path):
+    # checkpoints written before the logbook had simulate_s, wait_s, bookkeeping_s and
+    # checkpoint_s still resume: the old rows keep those cells empty, the new rows fill them
+    run_dir = tmp_path / "r"
+    shutil.copytree(stopped, run_dir)
+
+    def older(content):
+        book = content["logbook"]
+        book["header"] = [c for c in book["header"] if c not in LATER_TIMING_COLUMNS]
+        book["rows"] = [
+            {k: v for k, v in row.items() if k not in LATER_TIMING_COLUMNS} for row in book["rows"]
+        ]
+
+    forge(checkpoint_path(run_dir, 2), older)
+    assert cli.main(["resume", str(run_dir)]) == 0
+    with open(run_dir / "logbook.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["gen"] for r in rows] == ["1", "2", "3", "4"]
+    assert [r["simulate_s"] for r in rows[:2]] == ["", ""]
+    assert all(float(r["simulate_s"]) > 0 for r in rows[2:])
+    assert cli.main(["show", str(run_dir)]) == 0

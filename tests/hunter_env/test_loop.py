@@ -3,6 +3,9 @@ Python loop, bit for bit, for every way an episode ends; the Python loop whereve
 cannot serve (other listeners, no C step)."""
 
 import math
+import sys
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -13,7 +16,16 @@ from hunter_env.control.gait import GaitParams
 from hunter_env.simulation import HunterSim, SimConfig
 from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
 
-pytestmark = pytest.mark.skipif(native.MJ_STEP is None, reason="no libmujoco beside the bindings")
+pytestmark = pytest.mark.skipif(
+    native.MJ_STEP is None and not sys.platform.startswith("linux"),
+    reason="no libmujoco of the bindings' release found beside them",
+)
+
+
+def test_the_c_step_is_found_where_the_wheels_ship_it():
+    # the Linux wheels ship libmujoco.so.X beside the bindings: losing it (a renamed file) would
+    # silently send every episode through the Python loop
+    assert native.MJ_STEP is not None and native.NO_PHYSICS is not None
 
 
 def episode(compiled: bool, course="slope2", start_x=None, steps=400, poke=None, chunks=3):
@@ -145,3 +157,63 @@ def test_the_loop_allocates_nothing_per_step():
             _nrt_python.memsys_disable_stats()
 
     assert allocations(500) == allocations(5)  # what a call costs, not a step
+
+
+def attached(course="slope1", task=None):
+    sim = HunterSim(SimConfig(course=course))
+    task = task or TrotTask()
+    sim.add_listener(task)
+    task.initialize_episode(sim, np.random.default_rng(5), 0.02)
+    return sim, task
+
+
+def test_a_subclass_that_overrides_the_sample_gets_every_step_in_python():
+    class Counting(TrotTask):
+        def __init__(self):
+            super().__init__()
+            self.samples = 0
+
+        def on_control_step(self, sim):
+            self.samples += 1
+            super().on_control_step(sim)
+
+    sim, task = attached(task=Counting())
+    assert not task.runs_compiled and TrotTask().runs_compiled
+    sim.run(100, task)
+    assert task.samples == 100
+
+
+def test_no_steps_and_fractional_steps_behave_as_in_python():
+    for compiled in (True, False):
+        sim, task = attached()
+        sim.compiled_loop = compiled
+        task.last_event = FELL  # what a finished episode leaves
+        assert sim.run(0, task) is None and task.last_event == FELL
+        with pytest.raises(TypeError):
+            sim.run(2.7, task)
+
+
+def test_the_loop_lets_other_threads_run():
+    # one call runs a whole env step: holding the GIL through it would stall the process's
+    # other threads (Dask's, a progress meter) for as long
+    sim, task = attached()
+    sim.run(5, task)  # compiled (or loaded) first: numba's compiler lets threads run
+    ticks, stop = [], threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.0005)
+
+    thread = threading.Thread(target=ticker)
+    thread.start()
+    try:
+        time.sleep(0.01)
+        start = time.perf_counter()
+        sim.run(3000, task)
+        end = time.perf_counter()
+    finally:
+        stop.set()
+        thread.join()
+    during = [t for t in ticks if start < t < end]
+    assert len(during) >= 10, (len(during), end - start)
