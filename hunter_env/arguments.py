@@ -7,6 +7,7 @@ domain randomization they switch on :mod:`hunter_env.randomization`, pickling by
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
@@ -17,13 +18,34 @@ from hunter_env import _validate as check
 from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.model import ContactParams
+from hunter_env.names import ACTION_MODES, OBSERVATION_MODES, REWARD_MODES
 from hunter_env.randomization import episode_config
+from hunter_env.rewards import RewardParams
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import SimConfig
 from hunter_env.task import START_X
 from hunter_env.terrain import MAX_ANGLE_DEG, Course
 
 ARG = "HunterEnv argument"
+
+
+def course_episode_steps(course: Course, cycles_per_step: int = 1) -> int:
+    """A course's episode limit in env steps: about twice the gait cycles the default gait needs
+    from the start to the goal at no slip (a cycle advances 2 l_f), plus the start-up ramp's
+    cycles, rounded up to ten cycles, then to whole steps of ``cycles_per_step`` cycles
+    (slope1 50, slope2 70, flat 60: ``hunter_env.ENV_IDS``)."""
+    gait = GaitParams()
+    to_go = float(course.arc_length(course.goal_x) - course.arc_length(START_X))
+    cycles = 2.0 * to_go / (2.0 * gait.stride_m) + gait.start_ramp_s / gait.period_s
+    return math.ceil(10 * math.ceil(cycles / 10.0) / cycles_per_step)
+
+
+def choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
+    """``value`` if it is one of ``allowed``, else ValueError naming the argument."""
+    if value not in allowed:
+        options = " or ".join(repr(a) for a in allowed)
+        raise ValueError(f"{ARG} {name} must be {options}, got {value!r}")
+    return value
 
 
 def render_arguments(
@@ -38,7 +60,9 @@ def render_arguments(
 @dataclass(frozen=True)
 class EnvArguments:
     """What the env's arguments (but rendering) make: the simulation's config, the score, the
-    base gait, the gait cycles per step, the reset noise and the domain randomization ranges."""
+    base gait, the gait cycles per step, the reset noise, the domain randomization ranges, the
+    modes of the observation, action and reward, the progress reward's weights and the episode
+    limit."""
 
     course: Course
     config: SimConfig
@@ -49,6 +73,11 @@ class EnvArguments:
     friction_range: tuple[float, float] | None
     trunk_mass_scale_range: tuple[float, float] | None
     slope_jitter_deg: float
+    observation_mode: str
+    action_mode: str
+    reward_mode: str
+    reward: RewardParams
+    episode_steps: int
 
     @classmethod
     def parse(cls, kwargs: Mapping[str, Any]) -> EnvArguments:
@@ -109,7 +138,24 @@ class EnvArguments:
                 ARG, "trunk_mass_scale_range", kwargs["trunk_mass_scale_range"]
             ),
             slope_jitter_deg=jitter,
+            **cls._modes(kwargs),
+            reward=RewardParams(**{f.name: kwargs[f.name] for f in fields(RewardParams)}),
+            episode_steps=(
+                course_episode_steps(course, cycles)
+                if kwargs["episode_steps"] is None
+                else check.integer(ARG, "episode_steps", kwargs["episode_steps"])
+            ),
         )
+
+    @staticmethod
+    def _modes(kwargs: Mapping[str, Any]) -> dict[str, str]:
+        """The observation, action and reward modes, checked."""
+        allowed = {
+            "observation_mode": OBSERVATION_MODES,
+            "action_mode": ACTION_MODES,
+            "reward_mode": REWARD_MODES,
+        }
+        return {name: choice(name, kwargs[name], modes) for name, modes in allowed.items()}
 
     def draw_config(self, rng: np.random.Generator) -> SimConfig:
         """This episode's SimConfig: the base one, or a domain-randomized draw from ``rng``

@@ -20,16 +20,23 @@ from hunter_env import _validate as check
 from hunter_env.actions import (
     action_space,
     clip_action,
+    clip_normalized,
     default_action,
+    from_normalized,
     gait_of,
+    normalized_action_space,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
 from hunter_env.arguments import EnvArguments, render_arguments
 from hunter_env.control.gait import GaitParams
+from hunter_env.learning import CYCLE_OBS_DTYPE, CycleStats, cycle_observation_bounds, observe_cycle
 from hunter_env.model import DEFAULT_TIMESTEP, ContactParams
 from hunter_env.names import (
     ACTION_CONTRACT,
     GAIT_OPTION_CONTRACT,
+    MEASURED_KEYS,
+    REWARD_TERMS,
+    SCORE_KEYS,
     STAGES,
     ActionContract,
 )
@@ -38,11 +45,12 @@ from hunter_env.pickling import PicklesByArguments
 from hunter_env.randomization import randomization_draw
 from hunter_env.render import FrameRenderer, HumanViewer
 from hunter_env.reset_options import episode_gait
+from hunter_env.rewards import RewardParams, progress_terms, total_reward
 from hunter_env.score import ScoreParams
 from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
 from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
 
-_CONTACT, _SCORE = ContactParams(), ScoreParams()
+_CONTACT, _SCORE, _REWARD = ContactParams(), ScoreParams(), RewardParams()
 
 
 class HunterEnv(gym.Env, PicklesByArguments):
@@ -83,6 +91,13 @@ class HunterEnv(gym.Env, PicklesByArguments):
     ``default_action()`` is the controller's default gait: 0.082, 0.030, 0.445, 0.134, 18, 3000;
     ``paper_action()`` the paper's Sec III.E gait: 0.082, 0.080, 0.445, 0.134, 18, 3000.
 
+    ``action_mode="normalized"``: ``Box(-1, 1, shape=(6,), float32)`` instead, 0 the default gait
+    (so a zero-initialized policy starts where the hand-tuned gait is), -1 and +1 the bounds
+    above, piecewise linear between them (``actions.from_normalized``, its inverse
+    ``actions.to_normalized``; exact at -1, 0 and +1). Out-of-box components are clipped to
+    [-1, 1]. (Gymnasium's ``RescaleAction`` with Python floats warns "Box low's precision
+    lowered": its bounds are float64; give it ``np.float32`` bounds, or use this mode.)
+
     ## Observation Space
 
     ``Box(shape=(46,), dtype=float64)``; names in ``names.OBSERVATION_NAMES``. Frames: x forward,
@@ -111,6 +126,27 @@ class HunterEnv(gym.Env, PicklesByArguments):
     Joint ranges: abduction +-0.6, hip -1.2..2.2, knee -2.7..-0.2 rad. The observation is
     clipped to the box (MuJoCo's soft joint limits let a joint pass its limit by a hair).
 
+    ``observation_mode="cycle"``, the observation for learning: ``Box(shape=(38,),
+    dtype=float32)``, finite bounds, clipped to them; names in ``names.CYCLE_OBSERVATION_NAMES``
+    (``hunter_env/learning.py``). "The step" is the last env step's control steps (at reset: none,
+    the summaries 0):
+
+    | Num   | Observation                                                      | Bounds       |
+    |-------|------------------------------------------------------------------|--------------|
+    | 0-5   | mean over the step of roll, pitch, yaw (rad), gyro x, y, z (rad/s) | +-pi, +-10 |
+    | 6-11  | maximum over the step of their absolute values                   | 0..pi, 0..10 |
+    | 12-14 | roll, pitch, yaw at the step's end (rad)                         | +-pi         |
+    | 15-17 | trunk linear velocity x, y, z, body frame (m/s)                  | +-3          |
+    | 18    | trunk height above the terrain under it (m)                      | 0..1         |
+    | 19    | the controller's ground-slope estimate (rad)                     | +-pi/2       |
+    | 20    | cycle-average forward velocity, the score's (m/s; 0 before one)  | +-3          |
+    | 21-23 | the score's running maxima of abs(pitch), abs(roll), abs(yaw) (rad) | 0..pi     |
+    | 24-25 | the score's minimum, maximum cycle-average velocity (m/s; 0 before) | +-3       |
+    | 26    | progress: course distance travelled / start-to-goal distance     | +-2          |
+    | 27    | course distance left to the goal (m)                             | +-20         |
+    | 28-33 | the previous step's action, normalized (the default gait at reset) | +-1        |
+    | 34-37 | the stage, one-hot (flat, flat_to_slope, slope, slope_to_flat)   | 0..1         |
+
     ## Rewards
 
     The paper's score, Eq (4) (``hunter_env/score.py``, tracked by the task,
@@ -133,6 +169,14 @@ class HunterEnv(gym.Env, PicklesByArguments):
     the final S_t (up to one rounding: each reward is taken against the running return, so
     rounding never accumulates). A step that ends in simulation instability has reward 0.
 
+    ``reward_mode="progress"``, a reward to learn from, Markov in the ``"cycle"`` observation:
+    the sum, in this order, of ``reward_progress`` = ``progress_reward_weight`` x the course
+    distance gained in the step (m), ``reward_stability`` = -``stability_cost_weight`` x
+    (w1 P_c + w2 R_c + w3 Y_c), P_c, R_c, Y_c the step's maximum abs(pitch), abs(roll), abs(yaw)
+    (rad), ``reward_fall`` = -``fall_penalty`` on the step that falls, ``reward_success`` =
+    ``success_bonus`` on the step that reaches the goal (``hunter_env/rewards.py``); each term is
+    in the step's ``info``. The score is tracked and reported in ``info`` as in the default.
+
     ## Info
 
     Every ``reset`` and ``step``: ``S_theta``, ``S_vmin``, ``S_vmax``, ``S_t`` and the values they
@@ -142,8 +186,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     ``max_velocity_m_s`` (0.0 before the first cycle average; ``names.MEASURED_KEYS``);
     ``distance_m`` (along the course surface since reset), ``stage`` (name from ``STAGES``),
     ``sim_unstable``, ``is_success``, ``fell`` (bools); ``gait`` (the Reset options as used, all
-    three, plain floats). At reset the score is that of an empty trot (S_theta = 100; S_vmin its
-    maximum under "monotone", 0 under "paper").
+    three, plain floats). ``reset``'s info has no score and no measured keys (no trot yet); a
+    step's info under ``reward_mode="progress"`` also has ``names.REWARD_TERMS``.
 
     ## Episode End
 
@@ -156,11 +200,16 @@ class HunterEnv(gym.Env, PicklesByArguments):
       step returns the previous (finite) observation and score and reward 0;
     - success (``is_success``): the trunk passed the course's goal, 1 m onto its final segment.
 
-    Truncated: by the TimeLimit wrapper after ``max_episode_steps``, registered per id in gait
-    cycles (about twice those the paper's gait needs to reach the goal at no slip, where a cycle
-    advances 2 l_f = 0.164 m at any period, plus the start-up ramp, rounded up to ten), so the
-    limit holds for every period of the Reset options (measured, the default action: the goal
-    in 27 / 31 steps at T = 0.8 / 0.5 s on slope1, 36 / 39 on slope2, 31 / 28 on flat):
+    Truncated: by the env itself after ``episode_steps`` env steps, by default its course's own
+    limit (no TimeLimit is registered, so ``gym.make("HunterSlope-v0", course="slope2")`` gets
+    slope2's 70; ``gym.make(..., max_episode_steps=N)`` adds a TimeLimit and the shorter limit
+    ends the episode; a longer one: ``episode_steps=N``). The limit is in gait cycles (about
+    twice those the paper's gait needs to reach the goal at no slip, where a cycle advances
+    2 l_f = 0.164 m at any period, plus the start-up ramp, rounded up to ten), so the limit holds
+    for every period of the Reset options (measured, the default action: the goal in 27 / 31
+    steps at T = 0.8 / 0.5 s on slope1, 36 / 39 on slope2, 31 / 28 on flat), divided by
+    ``cycles_per_step`` and rounded up; a course given as segments gets its own by the same rule
+    (``arguments.course_episode_steps``):
 
     - ``HunterSlope-v0``: course ``slope1``, 50 steps
     - ``HunterCourse-v0``: course ``slope2``, 70 steps
@@ -192,6 +241,14 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``friction_range``       | None      | DR: (low, high) friction per reset                  |
     | ``trunk_mass_scale_range`` | None    | DR: (low, high) scale of trunk mass and inertia     |
     | ``slope_jitter_deg``     | 0.0       | DR: +-jitter on each sloped segment's angle (deg)   |
+    | ``observation_mode``     | "snapshot" | "snapshot" or "cycle" (Observation Space)          |
+    | ``action_mode``          | "physical" | "physical" or "normalized" (Action Space)          |
+    | ``reward_mode``          | "score"   | "score" (Eq 4 split over steps) or "progress"       |
+    | ``progress_reward_weight`` | 10.0    | "progress": reward per metre gained                 |
+    | ``stability_cost_weight`` | 1.0      | "progress": cost per rad of the step's max angles   |
+    | ``fall_penalty``         | 20.0      | "progress": cost of the step that falls             |
+    | ``success_bonus``        | 20.0      | "progress": reward of the step that reaches the goal |
+    | ``episode_steps``        | None      | env steps before truncation; None: the course's     |
     | ``render_mode``          | None      | "rgb_array" or "human"                              |
     | ``width``, ``height``    | 640, 480  | rgb_array frame size                                |
 
@@ -278,6 +335,14 @@ class HunterEnv(gym.Env, PicklesByArguments):
         friction_range: tuple[float, float] | None = None,
         trunk_mass_scale_range: tuple[float, float] | None = None,
         slope_jitter_deg: float = 0.0,
+        observation_mode: str = "snapshot",
+        action_mode: str = "physical",
+        reward_mode: str = "score",
+        progress_reward_weight: float = _REWARD.progress_reward_weight,
+        stability_cost_weight: float = _REWARD.stability_cost_weight,
+        fall_penalty: float = _REWARD.fall_penalty,
+        success_bonus: float = _REWARD.success_bonus,
+        episode_steps: int | None = None,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -298,11 +363,25 @@ class HunterEnv(gym.Env, PicklesByArguments):
         # -- simulation, task and spaces ------------------------------------------------------
         self._set_gait(self._args.gait)
         self.task = TrotTask(self._args.score)
+        #: the last step's summaries (for the learning observation or the progress reward;
+        #: None: not collected, the default)
+        learning = self._args.observation_mode == "cycle" or self._args.reward_mode == "progress"
+        self._cycle = CycleStats() if learning else None
+        self._reward_terms = REWARD_TERMS if self._args.reward_mode == "progress" else ()
         self._build(self._args.config)
         self.task.initialize_episode(self.sim)
-        self.action_space = action_space()  # float32; step() takes float64 unrounded
-        self._obs_low, self._obs_high = observation_bounds(self.sim.model)
-        self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float64)
+        self._normalized = self._args.action_mode == "normalized"
+        # float32; step() takes float64 unrounded
+        self.action_space = normalized_action_space() if self._normalized else action_space()
+        if self._args.observation_mode == "snapshot":
+            self._obs_low, self._obs_high = observation_bounds(self.sim.model)
+            self._obs_dtype = np.float64
+        else:
+            self._obs_low, self._obs_high = cycle_observation_bounds()
+            self._obs_dtype = CYCLE_OBS_DTYPE
+        self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=self._obs_dtype)
+        #: env steps before truncation (``episode_steps``; None given: the course's own)
+        self.episode_steps = self._args.episode_steps
         self._start_episode()
 
     # -- pieces -----------------------------------------------------------------------------
@@ -319,6 +398,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self._close_render()
         self.sim = HunterSim(config, gait_of(default_action(), self._gait))
         self.sim.add_listener(self.task)
+        if self._cycle is not None:
+            self.sim.add_listener(self._cycle)
         if self.render_mode == "human":
             self._viewer = HumanViewer()
             self.sim.add_listener(self._viewer)
@@ -327,10 +408,45 @@ class HunterEnv(gym.Env, PicklesByArguments):
         """Bookkeeping after the task started the episode: the running return and the last good
         read-out."""
         self._return = 0.0
-        self._obs = np.clip(observe(self.sim), self._obs_low, self._obs_high)
+        self._steps = 0
+        self._action = default_action()
+        if self._cycle is not None:
+            self._cycle.start()
+        self._obs = self._clip(self._observe())
         self._score_info = self.task.breakdown()
         self._distance = self.task.distance(self.sim)
         self._stage = STAGES[self.sim.controller.state.stage]
+
+    def _observe(self) -> np.ndarray:
+        """The observation of the mode (Observation Space), float64, unclipped."""
+        if self._args.observation_mode == "snapshot":
+            return observe(self.sim)
+        return observe_cycle(self.sim, self.task, self._cycle, self._action)
+
+    def _clip(self, obs: np.ndarray) -> np.ndarray:
+        """An observation clipped to the box, in its dtype."""
+        return np.clip(obs, self._obs_low, self._obs_high).astype(self._obs_dtype, copy=False)
+
+    def _physical(self, action: Any) -> np.ndarray:
+        """The step's action in physical units, checked and clipped (Action Space)."""
+        if self._normalized:
+            return from_normalized(clip_normalized(action))
+        return clip_action(action)
+
+    def _reward(self, score: dict[str, float], fell: bool, success: bool) -> tuple[float, dict]:
+        """The step's reward and its terms for ``info`` (Rewards): the increase of S_t, taken
+        against the running return; or the progress terms (:mod:`hunter_env.rewards`)."""
+        if self._args.reward_mode == "score":
+            return score["S_t"] - self._return, {}
+        terms = progress_terms(
+            self._args.reward,
+            self._args.score,
+            self.task.distance(self.sim) - self._distance,
+            tuple(self._cycle.absmax()[:3]),
+            fell,
+            success,
+        )
+        return total_reward(terms), terms
 
     def _info(self, unstable: bool, success: bool, fell: bool) -> dict[str, Any]:
         return {
@@ -360,27 +476,37 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self._start_episode()
         if self._viewer is not None:
             self._viewer.sync(self.sim, force=True)
-        return self._obs.copy(), self._info(False, False, False)
+        info = self._info(False, False, False)
+        for key in SCORE_KEYS + MEASURED_KEYS:  # no score before the first step
+            del info[key]
+        return self._obs.copy(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         sim, task = self.sim, self.task
-        sim.set_params(gait_of(clip_action(action), self._gait))
+        physical = self._physical(action)
+        sim.set_params(gait_of(physical, self._gait))
+        if self._cycle is not None:
+            self._cycle.start()
         event = sim.run(self._control_steps, task)
         unstable, fell, success = event == UNSTABLE, event == FELL, event == REACHED_END
-        reward = 0.0
+        reward, terms = 0.0, dict.fromkeys(self._reward_terms, 0.0)
         if not unstable:
-            obs, score = observe(sim), task.breakdown()
+            self._action = physical
+            obs, score = self._observe(), task.breakdown()
             unstable = not (np.isfinite(obs).all() and all(map(math.isfinite, score.values())))
         if unstable:
             fell = success = False  # the state they would be judged on is not trustworthy
         else:
-            reward = score["S_t"] - self._return
+            reward, terms = self._reward(score, fell, success)
             self._return += reward
-            self._obs = np.clip(obs, self._obs_low, self._obs_high)
+            self._obs = self._clip(obs)
             self._score_info, self._distance = score, task.distance(sim)
             self._stage = STAGES[sim.controller.state.stage]
+        self._steps += 1
         terminated = unstable or fell or success
-        return self._obs.copy(), reward, terminated, False, self._info(unstable, success, fell)
+        truncated = not terminated and self._steps >= self.episode_steps
+        info = {**self._info(unstable, success, fell), **terms}
+        return self._obs.copy(), reward, terminated, truncated, info
 
     # -- rendering --------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:

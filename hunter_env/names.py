@@ -110,6 +110,46 @@ OBSERVATION_NAMES = (
 )
 OBS_DIM = len(OBSERVATION_NAMES)
 
+# -- the observation for learning (``observation_mode="cycle"``, hunter_env/learning.py) -------
+#: the body angles (rad) and rates (rad/s) summarized over the last env step's control steps
+CYCLE_SIGNALS = ("roll", "pitch", "yaw", "gyro_x", "gyro_y", "gyro_z")
+#: the learning observation's components, in order (the table in ``HunterEnv``'s docstring):
+#: the last step's means and maxima of |.|, the state at its end, the cycle-average velocity,
+#: the score's running maxima, the progress, the previous action (normalized), the stage one-hot
+CYCLE_OBSERVATION_NAMES = (
+    *(f"{s}_mean" for s in CYCLE_SIGNALS),
+    *(f"{s}_absmax" for s in CYCLE_SIGNALS),
+    "roll",
+    "pitch",
+    "yaw",
+    "vel_x",
+    "vel_y",
+    "vel_z",
+    "height_over_terrain",
+    "slope_estimate",
+    "cycle_velocity",
+    "max_pitch",
+    "max_roll",
+    "max_yaw",
+    "min_velocity",
+    "max_velocity",
+    "progress",
+    "distance_to_goal",
+    *(f"previous_{a}" for a in ACTION_NAMES),
+    *(f"stage_{s}" for s in STAGES),
+)
+
+# -- the env's modes (HunterEnv arguments) -------------------------------------------------------
+#: ``observation_mode``: the snapshot at the step's end (OBSERVATION_NAMES, the default), or the
+#: observation for learning (CYCLE_OBSERVATION_NAMES)
+OBSERVATION_MODES = ("snapshot", "cycle")
+#: ``action_mode``: physical units (the default), or [-1, 1] with 0 the default gait
+ACTION_MODES = ("physical", "normalized")
+#: ``reward_mode``: the paper's score split over steps (the default), or progress terms
+REWARD_MODES = ("score", "progress")
+#: the terms of the progress reward, in the order they are summed (each in ``info``)
+REWARD_TERMS = ("reward_progress", "reward_stability", "reward_fall", "reward_success")
+
 # -- score -------------------------------------------------------------------------------------
 #: the score keys of the env's ``info`` and of ``TrotTask.breakdown()``: the Eq (4) terms and
 #: their inputs as read for the episode (P, R, Y in deg, V1, V2 in m/s; ``hunter_env/score.py``)

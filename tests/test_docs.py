@@ -12,6 +12,8 @@ import gymnasium as gym
 import pytest
 
 import hunter_env
+from hunter_env.arguments import course_episode_steps
+from hunter_env.terrain import Course
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL_CARD = ROOT / "hunter_env" / "assets" / "README.md"
@@ -70,9 +72,11 @@ def test_docstring_step_limits_match_the_registry():
 
 @pytest.mark.parametrize("env_id", sorted(hunter_env.ENV_IDS))
 def test_registry_matches_env_ids(env_id):
+    # the env truncates by its course's own limit (no TimeLimit is registered), by the rule
     course, steps = hunter_env.ENV_IDS[env_id]
     spec = gym.spec(env_id)
-    assert (spec.kwargs["course"], spec.max_episode_steps) == (course, steps)
+    assert (spec.kwargs["course"], spec.max_episode_steps) == (course, None)
+    assert course_episode_steps(Course.from_spec(course)) == steps
 
 
 def test_cross_reference_pattern_reads_the_forms_in_use():

@@ -204,7 +204,8 @@ def probe_each(
 def episode_limit(env_id: str, course: str | None, configured: int | None) -> int | None:
     """A scenario's time limit: ``configured`` (the config's ``env.max_episode_steps``) if set;
     else, for a course, that of the registered id with the same entry point and that course
-    (slope2 on HunterSlope-v0 gets HunterCourse-v0's); else None (the id's own)."""
+    (for envs registered with a TimeLimit per course); else None (the id's own: hunter_env
+    registers none, its env truncates by its course's own limit)."""
     if configured is not None or course is None:
         return configured
     spec = gym.registry.get(env_id.rpartition(":")[2])

@@ -18,7 +18,7 @@ from evolve_testutil import fake_config, requires_real_env, write_config
 
 from evolve import cli
 from evolve.commands.summary import summary
-from evolve.config.envs import episode_limit, own_course
+from evolve.config.envs import episode_limit, make_env, own_course
 from evolve.config.errors import ConfigError
 from evolve.config.evaluation import AGGREGATES
 from evolve.config.genome import derive_seed
@@ -95,9 +95,10 @@ def test_scenarios_cycle_the_courses_and_carry_the_randomization():
     assert [sc.reset_seed for sc in spec.scenarios] == scenarios.tuning_seeds(3, 3)
 
 
-def test_a_course_gets_the_time_limit_of_its_registered_id():
-    assert episode_limit("HunterSlope-v0", "slope2", None) == 70
-    assert episode_limit("HunterSlope-v0", "slope1", None) == 50
+def test_a_course_gets_its_own_time_limit():
+    # hunter_env registers no TimeLimit: its env truncates by its course's own limit
+    assert episode_limit("HunterSlope-v0", "slope2", None) is None
+    assert make_env("HunterSlope-v0", {"course": "slope2"}).unwrapped.episode_steps == 70
     assert episode_limit("HunterSlope-v0", "slope2", 7) == 7
     assert episode_limit("HunterSlope-v0", None, None) is None
     assert own_course("HunterCourse-v0", {}) == "slope2"

@@ -8,11 +8,9 @@ from hunter_env.names import ACTION_HIGH, ACTION_LOW, MEASURED_KEYS, SCORE_KEYS
 from hunter_env.sensors import forces_along
 
 IDS = {"HunterSlope-v0": "slope1", "HunterCourse-v0": "slope2", "HunterFlat-v0": "flat"}
-INFO_KEYS = (
-    set(SCORE_KEYS)
-    | set(MEASURED_KEYS)
-    | {"distance_m", "stage", "sim_unstable", "is_success", "fell"}
-)
+#: the info keys of a reset, and of a step
+RESET_INFO_KEYS = {"distance_m", "stage", "sim_unstable", "is_success", "fell"}
+INFO_KEYS = set(SCORE_KEYS) | set(MEASURED_KEYS) | RESET_INFO_KEYS
 
 
 def make(env_id="HunterSlope-v0", steps=4, **kwargs):

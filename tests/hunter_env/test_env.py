@@ -48,7 +48,8 @@ from hunter_env.names import (
 def test_registered_with_course_and_time_limit(env_id, course):
     spec = gym.spec(env_id)
     assert spec.kwargs == {"course": course}
-    assert spec.max_episode_steps == hunter_env.ENV_IDS[env_id][1] >= 50
+    assert spec.max_episode_steps is None  # the env truncates by its course's own limit
+    assert HunterEnv(course).episode_steps == hunter_env.ENV_IDS[env_id][1] >= 50
     assert spec.entry_point == "hunter_env.env:HunterEnv"
 
 
@@ -70,7 +71,7 @@ def test_make_with_module_prefix_without_importing_first():
     assert python(
         "import gymnasium as gym; env = gym.make('hunter_env:HunterSlope-v0'); "
         "print(type(env.unwrapped).__name__, env.unwrapped.sim.course.name, "
-        "env.spec.max_episode_steps)"
+        "env.unwrapped.episode_steps)"
     ) == ["HunterEnv", "slope1", "50"]
 
 

@@ -8,7 +8,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
-from env_testutil import INFO_KEYS, bits, foot_friction, make, run
+from env_testutil import INFO_KEYS, RESET_INFO_KEYS, bits, foot_friction, make, run
 
 from hunter_env.actions import default_action
 from hunter_env.env import HunterEnv
@@ -25,7 +25,8 @@ def test_return_equals_the_final_score():
     final = infos[-1]
     assert rewards[0] == infos[1]["S_t"]  # the first step's reward is S_t itself
     assert ret == pytest.approx(final["S_t"], rel=1e-14, abs=1e-14)
-    for info in infos:
+    assert RESET_INFO_KEYS | {"gait"} == set(infos[0])  # no score before the first step
+    for info in infos[1:]:
         assert INFO_KEYS | {"gait"} == set(info)
         assert info["gait"] == {"period_s": 0.8, "beta": 10.0, "gamma": 4.0}  # the defaults
         assert info["S_t"] == info["S_theta"] + info["S_vmin"] + info["S_vmax"]
@@ -76,7 +77,8 @@ def test_forced_fall_terminates():
 def test_forced_instability_terminates_with_the_last_finite_observation(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo appends its warning to ./MUJOCO_LOG.TXT
     env = make()
-    obs0, info0 = env.reset(seed=0)
+    obs0, _ = env.reset(seed=0)
+    info0 = env.unwrapped.task.breakdown()  # the score the env holds before the first step
     env.unwrapped.sim.data.qvel[0] = np.nan  # MuJoCo warns (bad qvel) on the next physics step
     obs, reward, term, trunc, info = env.step(default_action())
     assert (term, trunc, reward) == (True, False, 0.0)
@@ -146,6 +148,12 @@ def test_reaching_the_goal_terminates_with_success():
         ({"render_mode": "vr"}, "render_mode"),
         ({"width": 0}, "width"),
         ({"variable_impedence": False}, "unknown argument"),
+        ({"observation_mode": "pixels"}, "observation_mode must be 'snapshot' or 'cycle'"),
+        ({"action_mode": "unit"}, "action_mode must be 'physical' or 'normalized'"),
+        ({"reward_mode": "sparse"}, "reward_mode must be 'score' or 'progress'"),
+        ({"fall_penalty": -1.0}, "fall_penalty"),
+        ({"progress_reward_weight": math.nan}, "progress_reward_weight"),
+        ({"episode_steps": 0}, "episode_steps"),
     ],
 )
 def test_bad_arguments_raise_at_make(kwargs, match):
@@ -158,7 +166,7 @@ def test_signature_lists_the_arguments():
     names = list(inspect.signature(HunterEnv).parameters)
     assert names == list(inspect.signature(HunterEnv.__init__).parameters)[1:]
     assert names[:2] == ["course", "impedance"] and names[-3:] == ["render_mode", "width", "height"]
-    assert len(names) == 24 and "unknown" not in names
+    assert len(names) == 32 and "unknown" not in names
 
 
 def test_switches_and_damping_reach_the_controller():

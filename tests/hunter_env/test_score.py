@@ -272,9 +272,16 @@ def make_flat(**kwargs):
     return gym.make("HunterFlat-v0", max_episode_steps=2, **kwargs)
 
 
+def reset_score(env):
+    """The score the env holds at reset (its info has none: no trot yet)."""
+    _, info = env.reset(seed=0)
+    assert not set(SCORE_KEYS) & set(info)
+    return env.unwrapped.task.breakdown()
+
+
 def test_env_reset_score_is_the_empty_trot():
     with make_flat(score_reading="paper") as env:
-        _, info = env.reset(seed=0)
+        info = reset_score(env)
     # no angle yet: S_theta = 100; no velocity measured yet: V1, V2 missing -> 0.0, terms 0
     assert (info["S_theta"], info["S_vmin"], info["S_vmax"], info["S_t"]) == (
         100.0,
@@ -284,7 +291,7 @@ def test_env_reset_score_is_the_empty_trot():
     )
     assert (info["V1"], info["V2"]) == (0.0, 0.0)
     with make_flat() as env:  # monotone: never backward (so far) scores the largest S_vmin
-        _, info = env.reset(seed=0)
+        info = reset_score(env)
     assert (info["S_theta"], info["S_vmax"], info["V1"], info["V2"]) == (100.0, 0.0, 0.0, 0.0)
     assert info["S_vmin"] == pytest.approx(100 * 0.003 / 0.01, rel=1e-15)  # 30
     assert info["S_t"] == 100.0 + info["S_vmin"]
@@ -293,7 +300,7 @@ def test_env_reset_score_is_the_empty_trot():
 
 def test_env_never_backward_and_gains():
     with make_flat(alpha1=0.002, v_floor=0.05) as env:
-        _, info = env.reset(seed=0)
+        info = reset_score(env)
     assert info["S_vmin"] == pytest.approx(100 * 0.002 / 0.05, rel=1e-15)  # 4.0
     assert info["S_t"] == 100.0 + info["S_vmin"]
 
