@@ -17,6 +17,11 @@ failure fitness). Writes evaluate.json (every episode), evaluate.md and evaluate
 Each gait runs with its own reset options: best.json's with the gait options it was tuned with
 (``gait.*`` genes or fixed values: its scenario records' ``gait``), the default and the paper's
 gait with the env's (no options). evaluate.json lists them under ``gait_options``.
+
+A policy (``--policy model.zip``: a Stable-Baselines3 model, the ``[rl]`` extra; in Python any
+callable obs -> action, ``evaluate_gaits(..., policies=...)``, evolve/evaluation/policy.py) runs
+beside them on the same scenarios, with ``--policy-env`` (JSON) set on their env, and gets a row
+of the same table.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ from evolve.config.schema import RUN_CONFIG_FILE
 from evolve.config.validation import Int, argument_type
 from evolve.config.yamlio import read_config_file
 from evolve.evaluation import backends, fitness
+from evolve.evaluation.policy import Policy, SB3Policy
 from evolve.evaluation.scenarios import (
     DEFAULT_HELD_OUT_RANDOMIZE,
     HELD_OUT_SEEDS,
@@ -123,6 +129,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=argument_type(Int(1)),
         metavar="N",
         help="episode length in env steps (default: the course's registered limit)",
+    )
+    p.add_argument(
+        "--policy",
+        metavar="ZIP",
+        help="also a Stable-Baselines3 model (needs the [rl] extra), row 'policy'",
+    )
+    p.add_argument(
+        "--policy-algorithm", default="PPO", metavar="NAME", help="its SB3 class (default PPO)"
+    )
+    p.add_argument(
+        "--policy-env",
+        type=json.loads,
+        default={},
+        metavar="JSON",
+        help='env arguments for the policy, e.g. \'{"observation_mode": "cycle"}\'',
     )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", metavar="DIR", help=f"output directory (default: RUN_DIR/{OUT_DIR}/)")
@@ -308,9 +329,10 @@ def evaluate_gaits(
     args: argparse.Namespace,
     progress=None,
     only: Sequence[str] | None = None,
+    policies: Mapping[str, Policy] | None = None,
 ) -> dict:
     """Everything evaluate.json holds; ``only``: just these of :func:`gaits`' gaits (default:
-    all three)."""
+    all three); ``policies``: name -> policy, each run on the same scenarios (a row each)."""
     try:
         info = env_info(best["env_id"])
     except EnvLookupError as exc:
@@ -330,6 +352,9 @@ def evaluate_gaits(
     options = reset_options(best, actions)
     items = [(action, sc, options[g]) for g, action in actions.items() for sc in scenarios]
     labels = [(gait, sc) for gait in actions for sc in scenarios]
+    policies = dict(policies or {})
+    items += [(p.act, p.scenario(sc), None) for p in policies.values() for sc in scenarios]
+    labels += [(name, sc) for name in policies for sc in scenarios]
     name, workers, settings = _run_settings(best, args)
     start = time.perf_counter()
     with backends.make_backend(name, spec, workers, **settings) as engine:
@@ -340,7 +365,7 @@ def evaluate_gaits(
     summary = {
         course: {
             gait: summarize([r for r in rows if r["course"] == course and r["gait"] == gait])
-            for gait in actions
+            for gait in [*actions, *policies]
         }
         for course in courses
     }
@@ -357,6 +382,7 @@ def evaluate_gaits(
         "randomize_from": source,
         "gaits": {g: dict(zip(info.action_names, a, strict=True)) for g, a in actions.items()},
         "gait_options": {g: (o or {}).get("gait") for g, o in options.items()},
+        "policies": {name: p.record() for name, p in policies.items()},
         "summary": summary,
         "backend": where,
         "wall_s": wall,
@@ -368,10 +394,21 @@ def _stderr(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
+def command_line_policies(args: argparse.Namespace) -> dict[str, Policy]:
+    """The ``--policy`` of the command line, as :func:`evaluate_gaits` takes it."""
+    if not getattr(args, "policy", None):
+        return {}
+    try:
+        act = SB3Policy(args.policy, args.policy_algorithm)
+    except FileNotFoundError as exc:
+        raise ConfigError([str(exc)], "evaluate") from None
+    return {"policy": Policy(act, args.policy_env, args.policy)}
+
+
 def main(args: argparse.Namespace) -> int:
     best = read_best(Path(args.path))
     out_dir = Path(args.out) if args.out else Path(best["file"]).parent / OUT_DIR
-    result = evaluate_gaits(best, args, progress=_stderr)
+    result = evaluate_gaits(best, args, progress=_stderr, policies=command_line_policies(args))
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / JSON_FILE, result)
     text = tables(result["summary"], markdown=False)

@@ -154,20 +154,24 @@ def run_episode(
     options: Mapping[str, Any] | None = None,
 ) -> EvalResult:
     """Reset with ``reset_seed`` (and ``options``, if given), hold ``action`` until the episode
-    ends, read the fitness ``info[fitness_key]`` (``failure_fitness`` if the episode diverged or
-    it is not finite)."""
+    ends (or, for a callable ``action``, a policy, step ``action(obs)``), read the fitness
+    ``info[fitness_key]`` (``failure_fitness`` if the episode diverged or it is not finite)."""
     start = time.perf_counter()
     if options is None:
-        env.reset(seed=reset_seed)
+        obs, _ = env.reset(seed=reset_seed)
     else:
-        env.reset(seed=reset_seed, options=dict(options))
+        obs, _ = env.reset(seed=reset_seed, options=dict(options))
     if on_reset is not None:
         on_reset(env)
-    action = np.asarray(action, dtype=np.float64)  # unrounded: the space is float32
+    policy = action if callable(action) else None
+    if policy is None:
+        action = np.asarray(action, dtype=np.float64)  # unrounded: the space is float32
     steps, info = 0, {}
     status, reason = "ok", ""
     while True:
-        _, _, terminated, truncated, info = env.step(action)
+        if policy is not None:
+            action = policy(obs)
+        obs, _, terminated, truncated, info = env.step(action)
         steps += 1
         if info.get("sim_unstable"):
             status, reason = "unstable", f"info['sim_unstable'] after {steps} env steps"
@@ -297,13 +301,13 @@ def evaluate(spec: EvalSpec, genes: Sequence[float]) -> EvalResult:
 
 
 def evaluate_action(spec, item: tuple) -> EvalResult:
-    """One episode of a full action (env order) on one scenario: ``item`` is (action, scenario)
-    or (action, scenario, reset options or None); ``spec`` anything with ``fitness_key`` and
-    ``failure_fitness`` (``evolve evaluate``'s)."""
+    """One episode of a full action (env order), or of a policy (a callable obs -> action), on
+    one scenario: ``item`` is (action, scenario) or (action, scenario, reset options or None);
+    ``spec`` anything with ``fitness_key`` and ``failure_fitness`` (``evolve evaluate``'s)."""
     action, scenario, *rest = item
     return episode(
         scenario,
-        np.asarray(action, dtype=np.float64),
+        action if callable(action) else np.asarray(action, dtype=np.float64),
         spec.fitness_key,
         spec.failure_fitness,
         rest[0] if rest else None,

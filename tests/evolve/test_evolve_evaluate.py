@@ -5,6 +5,7 @@ input exits 2 naming the file."""
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import json
 
@@ -15,9 +16,10 @@ from evolve_fake_env import GAIT_QUALIFIED_ID
 from evolve_testutil import fake_config, requires_real_env
 
 from evolve import cli
-from evolve.commands.evaluate import COLUMNS
+from evolve.commands.evaluate import COLUMNS, evaluate_gaits, read_best
 from evolve.config.load import validate_config
 from evolve.evaluation import scenarios
+from evolve.evaluation.policy import Hold, Policy
 from evolve.ga import run
 
 FAKE = {"noise": 20.0, "goal_steps": 2, "fall_below": 40.0}
@@ -163,6 +165,45 @@ def test_real_env_tiny_held_out_test(tmp_path, capsys):
             )
     default = [e["S_t"] for e in result["episodes"] if e["gait"] == "default"]
     assert len(set(default)) == 4  # every variant is another draw
+
+
+@requires_real_env
+def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(tmp_path, capsys):
+    from hunter_env.actions import default_action  # the real env's
+
+    config = validate_config(
+        fake_config(
+            env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
+            ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
+        )
+    )
+    run_dir = tmp_path / "real"
+    run_dir.mkdir()
+    run.start(config, run_dir, progress=lambda line: None)
+    args = argparse.Namespace(
+        courses=2, seed=0, course=None, workers=2, backend="process", scheduler=None,
+        max_episode_steps=2,
+    )  # fmt: skip
+    # the default gait held as a policy, in physical units and normalized (0): the default's rows
+    learning = {"observation_mode": "cycle", "action_mode": "normalized"}
+    policies = {
+        "held": Policy(Hold(default_action())),
+        "zero": Policy(Hold(np.zeros(6, dtype=np.float32)), learning, "zeros"),
+    }
+    result = evaluate_gaits(read_best(run_dir), args, only=("default",), policies=policies)
+    rows = {g: [e for e in result["episodes"] if e["gait"] == g] for g in ("default", *policies)}
+    assert len(rows["default"]) == 4
+    for name in policies:
+        assert [(e["course"], e["reset_seed"], e["S_t"]) for e in rows[name]] == [
+            (e["course"], e["reset_seed"], e["S_t"]) for e in rows["default"]
+        ]
+        assert result["summary"]["slope2"][name] == result["summary"]["slope2"]["default"]
+    assert result["policies"]["zero"] == {"source": "zeros", "env_kwargs": learning}
+
+
+def test_a_missing_policy_file_is_bad_input(k2_run, capsys):
+    assert cli.main(["evaluate", str(k2_run), "--policy", "nowhere.zip", "--courses", "1"]) == 2
+    assert "nowhere.zip does not exist" in capsys.readouterr().err
 
 
 def test_the_tuned_gait_runs_with_its_gait_options_the_others_with_the_envs(tmp_path, capsys):
