@@ -163,12 +163,18 @@ def _kwarg_names(creator: Callable) -> frozenset[str] | None:
 
 
 def make_env(env_id: str, kwargs: Mapping[str, Any], max_episode_steps: int | None = None):
-    """``gym.make(env_id, **kwargs)`` (plus the time limit, when given); a bare id is looked up
-    after importing hunter_env (which registers the Hunter ids), in any process."""
+    """``gym.make(env_id, **kwargs)`` (plus the time limit, when given: an env that truncates
+    itself, HunterEnv's ``episode_steps``, is given it too, so that a limit longer than the
+    env's own holds); a bare id is looked up after importing hunter_env (which registers the
+    Hunter ids), in any process."""
     if ":" not in env_id:
         _import_for(env_id)
-    extra = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
-    return gym.make(env_id, **extra, **dict(kwargs))
+    if max_episode_steps is None:
+        return gym.make(env_id, **dict(kwargs))
+    env = gym.make(env_id, max_episode_steps=max_episode_steps, **dict(kwargs))
+    if hasattr(env.unwrapped, "episode_steps"):
+        env.unwrapped.episode_steps = max_episode_steps
+    return env
 
 
 def probe_env(

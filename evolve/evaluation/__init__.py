@@ -10,4 +10,6 @@
 - ``pool``: the process backend's worker processes (one evaluation at a time each, a pipe each),
   the per-batch bookkeeping, the evaluation timeout
 - ``dask_backend``: the Dask backend (imported only when chosen)
+- ``policy``: a policy (a callable obs -> action, or a Stable-Baselines3 model file) judged on
+  held-out scenarios like a gait
 """

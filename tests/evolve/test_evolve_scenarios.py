@@ -99,6 +99,8 @@ def test_a_course_gets_its_own_time_limit():
     # hunter_env registers no TimeLimit: its env truncates by its course's own limit
     assert episode_limit("HunterSlope-v0", "slope2", None) is None
     assert make_env("HunterSlope-v0", {"course": "slope2"}).unwrapped.episode_steps == 70
+    # a configured limit holds, longer than the course's too
+    assert make_env("HunterSlope-v0", {}, 80).unwrapped.episode_steps == 80
     assert episode_limit("HunterSlope-v0", "slope2", 7) == 7
     assert episode_limit("HunterSlope-v0", None, None) is None
     assert own_course("HunterCourse-v0", {}) == "slope2"
