@@ -67,6 +67,17 @@ PPO_SETTINGS = {
 }
 
 
+def cpu_model() -> str:
+    """The CPU's model name (Linux's /proc/cpuinfo), else the platform's machine type."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.partition(":")[2].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
 def robust_randomization() -> dict:
     """configs/robust.yaml's ``evaluation.randomize`` (the robust run's scenarios)."""
     return dict(read_config_file(config_path("robust"))["evaluation"]["randomize"])
@@ -202,7 +213,7 @@ def main() -> None:
         record |= {
             "settings": {**PPO_SETTINGS, "envs": args.envs, "seed": args.seed},
             "env": {"id": ENV_ID, **TRAIN_ENV, "randomize": robust_randomization()},
-            "cpu": platform.processor() or platform.machine(),
+            "cpu": cpu_model(),
             "cpu_count": os.cpu_count(),
             "load_average": os.getloadavg(),
             "versions": {
@@ -217,7 +228,7 @@ def main() -> None:
     start = time.perf_counter()
     result = judge(args, model)
     record["judge_wall_s"] = time.perf_counter() - start
-    record["training_episodes"] = len(data)
+    record["training_episodes"] = len(data["r"])
     run_file.write_text(json.dumps(record, indent=2))
     write_json(out / "evaluate.json", result)
     table = tables(result["summary"], markdown=True)
