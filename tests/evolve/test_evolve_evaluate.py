@@ -201,6 +201,35 @@ def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(tmp_path, capsys)
     assert result["policies"]["zero"] == {"source": "zeros", "env_kwargs": learning}
 
 
+@requires_real_env
+def test_an_sb3_model_file_is_judged_from_the_command_line(tmp_path, capsys):
+    sb3 = pytest.importorskip("stable_baselines3")  # the [rl] extra; CI has no torch
+    import gymnasium as gym
+
+    learning = {"observation_mode": "cycle", "action_mode": "normalized"}
+    model = sb3.PPO("MlpPolicy", gym.make("HunterFlat-v0", **learning), n_steps=8, batch_size=8)
+    model.save(tmp_path / "model.zip")
+    config = validate_config(
+        fake_config(
+            env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
+            ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
+        )
+    )
+    run_dir = tmp_path / "real"
+    run_dir.mkdir()
+    run.start(config, run_dir, progress=lambda line: None)
+    result = evaluate_json(
+        capsys, run_dir, "--courses", 1, "--max-episode-steps", 2, "--workers", 1,
+        "--policy", tmp_path / "model.zip", "--policy-env", json.dumps(learning),
+    )  # fmt: skip
+    rows = [e for e in result["episodes"] if e["gait"] == "policy"]
+    assert [(e["course"], e["status"], e["steps"]) for e in rows] == [
+        ("slope1", "ok", 2),
+        ("slope2", "ok", 2),
+    ]
+    assert result["policies"]["policy"]["env_kwargs"] == learning
+
+
 def test_a_missing_policy_file_is_bad_input(k2_run, capsys):
     assert cli.main(["evaluate", str(k2_run), "--policy", "nowhere.zip", "--courses", "1"]) == 2
     assert "nowhere.zip does not exist" in capsys.readouterr().err
