@@ -179,15 +179,16 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     ## Info
 
-    Every ``reset`` and ``step``: ``S_theta``, ``S_vmin``, ``S_vmax``, ``S_t`` and the values they
-    were computed from, ``P``, ``R``, ``Y`` (deg), ``V1``, ``V2`` (m/s; 0.0 where there is none:
-    missing under "paper", a fall's V1 under "monotone"; ``names.SCORE_KEYS``); the measured
-    ``max_pitch_deg``, ``max_roll_deg``, ``max_yaw_deg``, ``min_velocity_m_s``,
-    ``max_velocity_m_s`` (0.0 before the first cycle average; ``names.MEASURED_KEYS``);
-    ``distance_m`` (along the course surface since reset), ``stage`` (name from ``STAGES``),
-    ``sim_unstable``, ``is_success``, ``fell`` (bools); ``gait`` (the Reset options as used, all
-    three, plain floats). ``reset``'s info has no score and no measured keys (no trot yet); a
-    step's info under ``reward_mode="progress"`` also has ``names.REWARD_TERMS``.
+    Every ``step`` (``reset``: those from ``distance_m`` on): ``S_theta``, ``S_vmin``,
+    ``S_vmax``, ``S_t`` and the values they were computed from, ``P``, ``R``, ``Y`` (deg),
+    ``V1``, ``V2`` (m/s; 0.0 where there is none: missing under "paper", a fall's V1 under
+    "monotone"; ``names.SCORE_KEYS``); the measured ``max_pitch_deg``, ``max_roll_deg``,
+    ``max_yaw_deg``, ``min_velocity_m_s``, ``max_velocity_m_s`` (0.0 before the first cycle
+    average; ``names.MEASURED_KEYS``); ``distance_m`` (along the course surface since reset),
+    ``stage`` (name from ``STAGES``), ``sim_unstable``, ``is_success``, ``fell`` (bools); ``gait``
+    (the Reset options as used, all three, plain floats). ``reset``'s info has no score and no
+    measured keys (no trot yet, never a score of nothing); a step's info under
+    ``reward_mode="progress"`` also has ``names.REWARD_TERMS``.
 
     ## Episode End
 
