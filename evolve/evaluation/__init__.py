@@ -11,4 +11,7 @@
   the per-batch bookkeeping, the evaluation timeout
 - ``dask_backend``: the Dask backend (imported only when chosen)
 - ``dask_worker``: what runs inside its workers: the env plugin, the task wrapper, the kill
+  when the parent dies
+- ``policy``: a policy (a callable obs -> action, or a Stable-Baselines3 model file) judged on
+  held-out scenarios like a gait
 """
