@@ -9,3 +9,17 @@ if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
 import evolve_fake_env  # noqa: E402, F401  (registers FakeHunter-v0)
+import pytest  # noqa: E402
+from evolve_testutil import fake_config, write_config  # noqa: E402
+
+from evolve import cli  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def fake_run(tmp_path_factory):
+    """A finished 2-generation run on the fake env (population 4), one per test module: not to
+    be changed (copy it)."""
+    folder = tmp_path_factory.mktemp("fake_run")
+    path = write_config(folder / "c.yaml", fake_config(ga={"generations": 2, "population": 4}))
+    assert cli.main(["run", str(path), "--out", str(folder / "run")]) == 0
+    return folder / "run"

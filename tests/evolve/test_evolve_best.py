@@ -10,7 +10,6 @@ import sys
 
 import pytest
 from evolve_fake_env import ACTION_HIGH, ACTION_LOW, ACTION_NAMES, QUALIFIED_ID
-from evolve_testutil import fake_config, write_config
 
 from evolve import cli
 from evolve.ga import best as best_module
@@ -18,15 +17,6 @@ from evolve.ga.best import read_best
 
 NAMES = ", ".join(ACTION_NAMES)
 STRIDE = f"[{ACTION_LOW[0]:g}, {ACTION_HIGH[0]:g}]"
-
-
-@pytest.fixture(scope="module")
-def fake_run(tmp_path_factory):
-    """A finished 2-generation run on the fake env (not to be changed: copy it)."""
-    folder = tmp_path_factory.mktemp("best")
-    path = write_config(folder / "c.yaml", fake_config(ga={"generations": 2, "population": 4}))
-    assert cli.main(["run", str(path), "--out", str(folder / "run")]) == 0
-    return folder / "run"
 
 
 def edited(fake_run, tmp_path, edit=None, text: str | None = None):

@@ -141,17 +141,24 @@ def test_an_unknown_course_is_bad_input(k2_run, capsys):
     assert "course slope9: gym.make" in capsys.readouterr().err
 
 
-@requires_real_env
-def test_real_env_tiny_held_out_test(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def real_run(tmp_path_factory):
+    """A one-generation run of 2 individuals on HunterSlope-v0, 2-cycle episodes."""
     config = validate_config(
         fake_config(
             env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
             ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
         )
     )
-    run_dir = tmp_path / "real"
+    run_dir = tmp_path_factory.mktemp("real") / "real"
     run_dir.mkdir()
     run.start(config, run_dir, progress=lambda line: None)
+    return run_dir
+
+
+@requires_real_env
+def test_real_env_tiny_held_out_test(real_run, capsys):
+    run_dir = real_run
     result = evaluate_json(capsys, run_dir, "--courses", 2, "--max-episode-steps", 2)
     assert len(result["episodes"]) == 12
     assert all(e["status"] == "ok" and e["steps"] == 2 for e in result["episodes"])
@@ -168,18 +175,10 @@ def test_real_env_tiny_held_out_test(tmp_path, capsys):
 
 
 @requires_real_env
-def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(tmp_path, capsys):
+def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(real_run):
     from hunter_env.actions import default_action  # the real env's
 
-    config = validate_config(
-        fake_config(
-            env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
-            ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
-        )
-    )
-    run_dir = tmp_path / "real"
-    run_dir.mkdir()
-    run.start(config, run_dir, progress=lambda line: None)
+    run_dir = real_run
     args = argparse.Namespace(
         courses=2, seed=0, course=None, workers=2, backend="process", scheduler=None,
         max_episode_steps=2,
@@ -202,22 +201,14 @@ def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(tmp_path, capsys)
 
 
 @requires_real_env
-def test_an_sb3_model_file_is_judged_from_the_command_line(tmp_path, capsys):
+def test_an_sb3_model_file_is_judged_from_the_command_line(real_run, tmp_path, capsys):
     sb3 = pytest.importorskip("stable_baselines3")  # the [rl] extra; CI has no torch
     import gymnasium as gym
 
     learning = {"observation_mode": "cycle", "action_mode": "normalized"}
     model = sb3.PPO("MlpPolicy", gym.make("HunterFlat-v0", **learning), n_steps=8, batch_size=8)
     model.save(tmp_path / "model.zip")
-    config = validate_config(
-        fake_config(
-            env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
-            ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
-        )
-    )
-    run_dir = tmp_path / "real"
-    run_dir.mkdir()
-    run.start(config, run_dir, progress=lambda line: None)
+    run_dir = real_run
     result = evaluate_json(
         capsys, run_dir, "--courses", 1, "--max-episode-steps", 2, "--workers", 1,
         "--policy", tmp_path / "model.zip", "--policy-env", json.dumps(learning),

@@ -44,15 +44,6 @@ def cli_run(capsys, *argv) -> tuple[int, str]:
     return code, capsys.readouterr().err
 
 
-@pytest.fixture(scope="module")
-def fake_run(tmp_path_factory):
-    """A finished 2-generation run on the fake env (not to be changed: copy it)."""
-    tmp = tmp_path_factory.mktemp("io")
-    path = write_config(tmp / "c.yaml", fake_config(ga={"generations": 2, "population": 4}))
-    assert cli.main(["run", str(path), "--out", str(tmp / "run")]) == 0
-    return tmp / "run"
-
-
 def no_space(*args, **kwargs):
     raise OSError(errno.ENOSPC, "No space left on device")  # a write names no file
 

@@ -366,15 +366,6 @@ def test_a_full_disk_mid_run_exits_2_and_the_run_resumes_to_the_uninterrupted_re
 
 
 # -- damaged or foreign input files ---------------------------------------------------------------
-@pytest.fixture(scope="module")
-def fake_run(tmp_path_factory):
-    """A finished 2-generation run on the fake env (not to be changed: copy it)."""
-    folder = tmp_path_factory.mktemp("fake_run")
-    path = write_config(folder / "c.yaml", fake_config(ga={"generations": 2, "population": 4}))
-    assert cli.main(["run", str(path), "--out", str(folder / "run")]) == 0
-    return folder / "run"
-
-
 def test_a_config_that_is_not_utf8_exits_2_naming_the_file_line_and_byte(tmp_path, capsys):
     path = tmp_path / "c.yaml"
     path.write_bytes(b"name: x\n# caf\xe9\n")  # Latin-1
