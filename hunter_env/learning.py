@@ -4,8 +4,8 @@ did, summarized, beside the state at its end and what the score and the goal dep
 The layout is :data:`hunter_env.names.CYCLE_OBSERVATION_NAMES` (the table in ``HunterEnv``'s
 docstring), float32 in a finite box (:func:`cycle_observation_bounds`; the observation is clipped
 to it). The summaries come from :class:`CycleStats`, a listener of the simulation's stepping loop
-that adds the body angles and gyro rates of every control step (a few float operations per
-control step; it is attached only in this mode, so the default path does not run it). The
+that adds the body angles and gyro rates of every control step (attached only in the learning
+modes; the compiled episode loop fills its array itself, :meth:`CycleStats.loop_summary`). The
 score's running maxima are the task's tracker's own (``hunter_env/score.py``), read, not
 recomputed.
 """
@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hunter_env.actions import to_normalized
-from hunter_env.names import ACTION_NAMES, CYCLE_OBSERVATION_NAMES, CYCLE_SIGNALS, STAGES
+from hunter_env.names import ACTION_NAMES, CYCLE_OBSERVATION_NAMES, STAGES
+from hunter_env.sensors import SUMMARY_SIZE, summarize
 
 if TYPE_CHECKING:
     from hunter_env.simulation import HunterSim
@@ -39,35 +40,33 @@ GOAL_DISTANCE_BOUND_M = 20.0
 
 class CycleStats:
     """A listener summing and maximizing the body angles (rad) and gyro rates (rad/s) over the
-    control steps since :meth:`start`: their means and maxima of the absolute value."""
+    control steps since :meth:`start`: their means and maxima of the absolute value. Its sums
+    live in one array (:func:`hunter_env.sensors.summarize`'s), which the compiled episode loop
+    fills itself when this is the only listener beside the task (:meth:`loop_summary`)."""
 
     def __init__(self) -> None:
-        self.start()
+        self.summary = np.zeros(SUMMARY_SIZE)
 
     def start(self) -> None:
         """Start a new summary (at each env step)."""
-        self._sum = [0.0] * len(CYCLE_SIGNALS)
-        self._max = [0.0] * len(CYCLE_SIGNALS)
-        self._n = 0
+        self.summary[:] = 0.0
 
     def on_control_step(self, sim: HunterSim) -> None:
-        values = (*sim.rpy(), *sim.sensors.angular_velocity(sim.data).tolist())
-        total, peak = self._sum, self._max
-        for i, v in enumerate(values):
-            total[i] += v
-            a = abs(v)
-            if a > peak[i]:
-                peak[i] = a
-        self._n += 1
+        summarize(self.summary, sim.readout, sim.sensors.angular_velocity(sim.data))
+
+    def loop_summary(self, sim: HunterSim) -> tuple[np.ndarray, np.ndarray]:
+        """What the compiled episode loop fills in place of :meth:`on_control_step`: the summary
+        array and ``sim``'s gyro read-out (a view into its sensor data)."""
+        return self.summary, sim.sensors.angular_velocity(sim.data)
 
     def means(self) -> list[float]:
         """The mean of each signal over the summary's control steps (0 before the first)."""
-        n = max(self._n, 1)
-        return [v / n for v in self._sum]
+        n = max(self.summary[12], 1.0)
+        return [v / n for v in self.summary[:6].tolist()]
 
     def absmax(self) -> list[float]:
         """The maximum of each signal's absolute value (0 before the first control step)."""
-        return list(self._max)
+        return self.summary[6:12].tolist()
 
 
 def cycle_observation_bounds() -> tuple[np.ndarray, np.ndarray]:

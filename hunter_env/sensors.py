@@ -57,6 +57,27 @@ def trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, out):
     forces_along(cfrc_ext, feet, xmat, trunk, 2, out[3:])
 
 
+#: a cycle summary's array (:func:`summarize`): the sums of the 6 signals (roll, pitch, yaw, gyro
+#: x, y, z), their maxima of |.|, and the number of samples
+SUMMARY_SIZE = 13
+
+
+@jit
+def summarize(summary, readout, gyro):
+    """One sample into ``summary`` (layout :data:`SUMMARY_SIZE`): the body angles of the
+    read-out (its first three entries, rad) and the gyro rates (rad/s) added to their sums,
+    their absolute values to their maxima. An empty ``summary`` takes nothing."""
+    if summary.size == 0:
+        return
+    for i in range(6):
+        v = readout[i] if i < 3 else gyro[i - 3]
+        summary[i] += v
+        a = abs(v)
+        if a > summary[6 + i]:
+            summary[6 + i] = a
+    summary[12] += 1.0
+
+
 class HunterSensors:
     """Addresses of HUNTER's sensors and bodies in a compiled model, and the read-outs."""
 

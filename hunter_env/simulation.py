@@ -187,6 +187,12 @@ class HunterSim:
         as the controller gets it at the next (:func:`~hunter_env.sensors.trunk_readout`)."""
         return self._force.tolist()
 
+    @property
+    def readout(self) -> np.ndarray:
+        """The read-out array itself (roll, pitch, yaw in rad, the four foot forces along trunk z
+        in N), as the last control step left it; read-only by convention."""
+        return self._readout
+
     def rpy(self) -> tuple[float, float, float]:
         """(roll, pitch, yaw) in rad; yaw relative to the heading at reset, wrapped to +-pi.
 
@@ -248,10 +254,12 @@ class HunterSim:
         listener of this sim with a ``last_event``, e.g. a TrotTask); returns that event, or None
         when the steps ran out (or without a task).
 
-        When ``task`` is the only listener and says it runs compiled (``task.runs_compiled``
-        and ``task.run(sim, n)``, as :class:`hunter_env.task.TrotTask`, not a subclass that
-        overrides its sample), the steps run there in one call, bit for bit the same; otherwise
-        (other listeners, or :attr:`compiled_loop` False) one by one in Python."""
+        When ``task`` says it runs compiled (``task.runs_compiled`` and ``task.run(sim, n,
+        summary)``, as :class:`hunter_env.task.TrotTask`, not a subclass that overrides its
+        sample) and its only company is at most one cycle summary the loop fills itself (a
+        listener with ``loop_summary(sim)``, :class:`hunter_env.learning.CycleStats`), the steps
+        run there in one call, bit for bit the same; otherwise (other listeners, or
+        :attr:`compiled_loop` False) one by one in Python."""
         step = self.control_step
         if task is None:
             for _ in range(control_steps):
@@ -261,8 +269,17 @@ class HunterSim:
             raise ValueError(
                 "the task is not a listener of this simulation: sim.add_listener(task) first"
             )
-        if self.compiled_loop and len(self._listeners) == 1 and getattr(task, "runs_compiled", 0):
-            return task.run(self, control_steps)
+        others = [x for x in self._listeners if x is not task]
+        if (
+            self.compiled_loop
+            and getattr(task, "runs_compiled", False)
+            and len(others) <= 1
+            and all(
+                hasattr(x, "loop_summary") and not hasattr(x, "on_physics_step") for x in others
+            )
+        ):
+            summary = others[0].loop_summary(self) if others else None
+            return task.run(self, control_steps, summary)
         for _ in range(control_steps):
             step()
             event = task.last_event

@@ -29,7 +29,7 @@ from hunter_env import native
 from hunter_env.control.jit import jit
 from hunter_env.control.kernel import control_step
 from hunter_env.score import ScoreParams, ScoreTracker, track_sample
-from hunter_env.sensors import trunk_readout
+from hunter_env.sensors import summarize, trunk_readout
 from hunter_env.terrain import Course, surface_distance, surface_height
 
 if TYPE_CHECKING:
@@ -45,6 +45,8 @@ FALL_ANGLE_DEG = math.degrees(FALL_ANGLE_RAD)
 #: the events that end an episode (:meth:`TrotTask.event`); REACHED_END is Gymnasium's
 #: ``is_success`` in the env's info
 UNSTABLE, FELL, REACHED_END = "unstable", "fell", "reached_end"
+#: the episode loop's summary argument when no listener asks for one (an empty array: none)
+NO_SUMMARY = (np.zeros(0), np.zeros(3))
 #: the events by the code the compiled functions return (0: the episode goes on)
 EVENTS = (None, UNSTABLE, FELL, REACHED_END)
 #: the task's constants for the compiled functions, one float64 array: the course distance of
@@ -91,7 +93,7 @@ def task_sample(task, tracker, t_s, unstable, x, z, roll, pitch, yaw):
 
 @jit(nogil=True)
 def run_episode_steps(
-    n, mj_step, model, data, nsub, timestep, t_s, controller, sensed, task, tracker
+    n, mj_step, model, data, nsub, timestep, t_s, controller, sensed, task, tracker, summary
 ):
     """Up to ``n`` control steps in one compiled call, each what
     :meth:`~hunter_env.simulation.HunterSim.control_step` and :meth:`TrotTask.on_control_step`
@@ -99,8 +101,10 @@ def run_episode_steps(
     ``mjModel*`` and ``mjData*`` addresses ``model`` and ``data``, :mod:`hunter_env.native`), the
     read-out, the task's sample; stops at the first event. ``controller`` = (prm, state, report,
     ctrl) and ``sensed`` = (readout, quat, yaw0, cfrc_ext, feet, xmat, trunk, warnings, qpos)
-    (:meth:`HunterSim.loop_arrays`); ``task``, ``tracker``: :func:`task_sample`'s; ``t_s``:
-    data.time at the start.
+    (:meth:`HunterSim.loop_arrays`); ``task``, ``tracker``: :func:`task_sample`'s; ``summary``
+    = (array, gyro): a cycle summary the step's read-out is added to
+    (:func:`hunter_env.sensors.summarize`; an empty array: none); ``t_s``: data.time at the
+    start.
 
     Returns (steps run, event code, data.time as the loop counted it). Code -1: MuJoCo warned in
     the last step's physics; that step's task sample is left to the caller (MuJoCo resets a
@@ -114,6 +118,7 @@ def run_episode_steps(
             mj_step(model, data)
             t_s += timestep  # what mj_step does to data.time (checked after the loop)
         trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, readout)
+        summarize(summary[0], readout, summary[1])
         for w in warnings:
             if w > 0:
                 return i + 1, -1, t_s
@@ -197,12 +202,14 @@ class TrotTask:
         if event == FELL:
             self.has_fallen = True
 
-    def run(self, sim: HunterSim, control_steps: int) -> str | None:
+    def run(self, sim: HunterSim, control_steps: int, summary: tuple | None = None) -> str | None:
         """Up to ``control_steps`` control steps of ``sim`` and this task's sample after each, in
         one compiled call (:func:`run_episode_steps`), bit for bit what
         ``HunterSim.run(control_steps, task)`` does in Python; stops at the first event and
-        returns it (None when the steps ran out). ``sim`` must have this task as its only
-        listener (HunterSim.run checks) and :data:`hunter_env.native.MJ_STEP` must exist."""
+        returns it (None when the steps ran out). ``summary``: (array, gyro) of the listener the
+        loop fills in place of its ``on_control_step`` (``loop_summary``), or None. ``sim`` must
+        have no other listener (HunterSim.run checks) and :data:`hunter_env.native.MJ_STEP` must
+        exist."""
         control_steps = operator.index(control_steps)  # a TypeError for 2.7, as range() gives
         if control_steps <= 0:
             return None
@@ -210,11 +217,11 @@ class TrotTask:
         start = d.time
         steps, code, t_s = run_episode_steps(
             int(control_steps), native.MJ_STEP, m._address, d._address, sim.nsub,
-            m.opt.timestep, start, *sim.loop_arrays(), *self.loop_arrays(),
+            m.opt.timestep, start, *sim.loop_arrays(), *self.loop_arrays(), summary or NO_SUMMARY,
         )  # fmt: skip
         sim.after_loop()
         if code == -1:  # MuJoCo warned: the state is not trustworthy, nor the loop's clock
-            self.on_control_step(sim)
+            self.on_control_step(sim)  # (the summary took the step: it reads no clock)
             return self.last_event
         if t_s != d.time:  # the loop's clock fed the tracker: it must be MuJoCo's
             raise RuntimeError(

@@ -91,17 +91,18 @@ class FakeSensors:
         self.gyro = gyro
 
     def angular_velocity(self, data):
-        return np.asarray(self.gyro)
+        return np.asarray(self.gyro, dtype=np.float64)
 
 
 class FakeSim:
-    """What CycleStats reads: rpy() and the gyro."""
+    """What CycleStats reads: the read-out (its body angles) and the gyro."""
 
     def __init__(self):
         self.data, self.sensors, self._rpy = None, FakeSensors([0.0] * 3), (0.0, 0.0, 0.0)
 
-    def rpy(self):
-        return self._rpy
+    @property
+    def readout(self):
+        return np.array([*self._rpy, 0.0, 0.0, 0.0, 0.0])
 
 
 def test_cycle_stats_are_the_means_and_absolute_maxima():

@@ -217,3 +217,44 @@ def test_the_loop_lets_other_threads_run():
         thread.join()
     during = [t for t in ticks if start < t < end]
     assert len(during) >= 10, (len(during), end - start)
+
+
+def learning_episode(compiled: bool, monkeypatch=None):
+    import gymnasium as gym
+
+    HunterSim.compiled_loop = compiled
+    try:
+        env = gym.make(
+            "HunterSlope-v0",
+            observation_mode="cycle",
+            action_mode="normalized",
+            reward_mode="progress",
+        )
+        obs, _ = env.reset(seed=3)
+        rng = np.random.default_rng(3)
+        out, done = [obs.tobytes()], False
+        while not done and len(out) < 12:
+            obs, reward, terminated, truncated, info = env.step(
+                rng.uniform(-0.3, 0.3, 6).astype(np.float32)
+            )
+            out.append((obs.tobytes(), reward, sorted(info.items())))
+            done = terminated or truncated
+        env.close()
+        return out
+    finally:
+        HunterSim.compiled_loop = native.MJ_STEP is not None
+
+
+def test_the_learning_modes_cycle_summary_rides_in_the_loop_bit_for_bit(monkeypatch):
+    calls = []
+    real = TrotTask.run
+
+    def counted(self, sim, n, summary=None):
+        calls.append(summary is not None)
+        return real(self, sim, n, summary)
+
+    monkeypatch.setattr(TrotTask, "run", counted)
+    compiled = learning_episode(True)
+    assert calls and all(calls)  # every env step in the loop, the summary with it
+    calls.clear()
+    assert learning_episode(False) == compiled and not calls  # the Python loop: the same bytes
