@@ -179,6 +179,10 @@ class HunterSim:
             self.sensors.trunk,
             self._readout,
         )
+        self._keep_angles()
+
+    def _keep_angles(self) -> None:
+        # the body angles of the read-out as floats, what rpy() and the next act() give
         self._rpy = tuple(self._readout[:3].tolist())
 
     @property
@@ -246,6 +250,9 @@ class HunterSim:
                 mujoco.mj_step(self.model, d)
                 for listener in self._on_physics:
                     listener(self)
+        self._note_warnings()
+
+    def _note_warnings(self) -> None:
         if self._warnings.tobytes() != self._no_warnings:  # any counter above zero
             self.unstable = True
 
@@ -313,6 +320,5 @@ class HunterSim:
     def after_loop(self) -> None:
         """After a compiled loop: the read-out it left and the instability flag, as
         :meth:`sense` and :meth:`advance` would have set them."""
-        self._rpy = tuple(self._readout[:3].tolist())
-        if self._warnings.tobytes() != self._no_warnings:
-            self.unstable = True
+        self._keep_angles()
+        self._note_warnings()

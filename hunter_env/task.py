@@ -213,12 +213,11 @@ class TrotTask:
         control_steps = operator.index(control_steps)  # a TypeError for 2.7, as range() gives
         if control_steps <= 0:
             return None
-        m, d = sim.model, sim.data
+        d = sim.data
         start = d.time
         steps, code, t_s = run_episode_steps(
-            int(control_steps), native.MJ_STEP, m._address, d._address, sim.nsub,
-            m.opt.timestep, start, *sim.loop_arrays(), *self.loop_arrays(), summary or NO_SUMMARY,
-        )  # fmt: skip
+            *self.loop_call(sim, control_steps, native.MJ_STEP, summary)
+        )
         sim.after_loop()
         if code == -1:  # MuJoCo warned: the state is not trustworthy, nor the loop's clock
             self.on_control_step(sim)  # (the summary took the step: it reads no clock)
@@ -243,6 +242,15 @@ class TrotTask:
             and cls.on_control_step is TrotTask.on_control_step
             and getattr(self, "on_physics_step", None) is None
         )
+
+    def loop_call(self, sim: HunterSim, n: int, mj_step, summary: tuple | None = None) -> tuple:
+        """The arguments of :func:`run_episode_steps` for ``n`` control steps of ``sim`` from its
+        state now, each stepping the physics with ``mj_step`` (:mod:`hunter_env.native`)."""
+        m, d = sim.model, sim.data
+        return (
+            n, mj_step, m._address, d._address, sim.nsub, m.opt.timestep, d.time,
+            *sim.loop_arrays(), *self.loop_arrays(), summary or NO_SUMMARY,
+        )  # fmt: skip
 
     def loop_arrays(self) -> tuple[tuple, tuple]:
         """What the compiled loop reads and updates of this task: its constants and the

@@ -28,7 +28,7 @@ import numpy as np
 
 from hunter_env import native
 from hunter_env.actions import default_action, gait_of
-from hunter_env.task import NO_SUMMARY, run_episode_steps
+from hunter_env.task import run_episode_steps
 
 #: the parts of a control step that :meth:`Workload.split` times, in order
 SPLIT_KEYS = ("controller_us", "physics_us", "readout_us", "task_us")
@@ -163,12 +163,9 @@ class Workload:
         sim = self._reset()
         task = self.env.unwrapped.task
         sim.set_params(gait_of(self._action, sim.params))
-        m, d, n = sim.model, sim.data, self.recording.control_steps
+        args = task.loop_call(sim, self.recording.control_steps, native.NO_PHYSICS)
         t0 = time.perf_counter()
-        steps, _, _ = run_episode_steps(
-            n, native.NO_PHYSICS, m._address, d._address, sim.nsub, m.opt.timestep, d.time,
-            *sim.loop_arrays(), *task.loop_arrays(), NO_SUMMARY,
-        )  # fmt: skip
+        steps, _, _ = run_episode_steps(*args)
         return 1e6 * (time.perf_counter() - t0) / steps
 
     def close(self) -> None:
