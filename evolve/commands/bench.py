@@ -250,9 +250,9 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     (of :data:`MEASUREMENTS`)."""
     done = 0
 
-    def measured(n: int = 1) -> None:
+    def measured() -> None:
         nonlocal done
-        done += n
+        done += 1
         if meter is not None:
             meter.update(done)
 
@@ -315,14 +315,9 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     }
 
 
-def loop_cell(result: dict) -> str:
-    value = result["loop_us"]
-    return "n/a (no compiled loop here)" if value is None else f"{value:.2f}"
-
-
-def efficiency_cell(result: dict) -> str:
-    value = result["parallel_efficiency"]
-    return "n/a (a core was busy)" if value is None else f"{value:.3f}"
+def cell(value: float | None, digits: int, missing: str) -> str:
+    """A figure of the table, or "n/a (why)" for one the bench could not measure (null)."""
+    return f"n/a ({missing})" if value is None else f"{value:.{digits}f}"
 
 
 def format_result(result: dict) -> str:
@@ -338,13 +333,19 @@ def format_result(result: dict) -> str:
         ("limit: open-loop replay (steps/s)", f"{result['limit_steps_per_s']:,.0f}"),
         ("limit ratio env / replay", f"{result['limit_ratio']:.3f}"),
         ("parallel limit, replay in 2 vs 1 process", f"{result['parallel_limit']:.2f}"),
-        ("parallel efficiency speedup / limit", efficiency_cell(result)),
+        (
+            "parallel efficiency speedup / limit",
+            cell(result["parallel_efficiency"], 3, "a core was busy"),
+        ),
         ("randomized scenarios/s, 2 workers", f"{result['scenarios_per_s_2']:.3f}"),
         ("control step: controller (us)", f"{result['controller_us']:.1f}"),
         ("control step: read-out (us)", f"{result['readout_us']:.1f}"),
         ("control step: physics (us)", f"{result['physics_us']:.1f}"),
         ("control step: task (us)", f"{result['task_us']:.1f}"),
-        ("episode loop without physics (us/step)", loop_cell(result)),
+        (
+            "episode loop without physics (us/step)",
+            cell(result["loop_us"], 2, "no compiled loop here"),
+        ),
         ("JIT compile, empty cache (s)", f"{result['compile_s']:.2f}"),
         ("JIT compile, from the cache (s)", f"{result['compile_warm_s']:.2f}"),
     ]
