@@ -52,8 +52,8 @@ def _now_us():
 
 
 def hunter(steps: int):
-    from hunter_env import timing
-    from hunter_env.actions import default_action
+    from hunter_env.interface.actions import default_action
+    from hunter_env.tools import timing
 
     recording = timing.record_episode("HunterSlope-v0", 0, default_action())
     workload = timing.Workload(recording)

@@ -5,11 +5,11 @@ MuJoCo is not imported until an env is made). ``gym.make("hunter_env:HunterSlope
 it for you.
 
 The episode limits (one step = one gait cycle by default) are the env's own, by its course
-(``hunter_env.arguments.course_episode_steps``), so no TimeLimit is registered and a course given
-as an argument gets its own: about twice the cycles the paper's gait needs to reach the goal at
-no slip, where a cycle advances 2 l_f = 0.164 m whatever the period, plus the start-up ramp,
-rounded up to ten: slope1 3.7 m to go = 22.6 cycles -> 50; slope2 5.2 m = 31.7 cycles -> 70;
-flat 4.7 m = 28.7 cycles -> 60.
+(``hunter_env.interface.arguments.course_episode_steps``), so no TimeLimit is registered and a
+course given as an argument gets its own: about twice the cycles the paper's gait needs to reach the
+goal at no slip, where a cycle advances 2 l_f = 0.164 m whatever the period, plus the start-up ramp,
+rounded up to ten: slope1 3.7 m to go = 22.6 cycles -> 50; slope2 5.2 m = 31.7 cycles -> 70; flat
+4.7 m = 28.7 cycles -> 60.
 """
 
 from gymnasium.envs.registration import register

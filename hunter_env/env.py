@@ -17,7 +17,9 @@ import numpy as np
 from gymnasium import spaces
 
 from hunter_env import _validate as check
-from hunter_env.actions import (
+from hunter_env import loop
+from hunter_env.control.gait import GaitParams
+from hunter_env.interface.actions import (
     action_space,
     clip_action,
     clip_normalized,
@@ -27,10 +29,19 @@ from hunter_env.actions import (
     normalized_action_space,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
-from hunter_env.arguments import EnvArguments, render_arguments
-from hunter_env.control.gait import GaitParams
-from hunter_env.learning import CYCLE_OBS_DTYPE, CycleStats, cycle_observation_bounds, observe_cycle
-from hunter_env.model import DEFAULT_TIMESTEP, ContactParams
+from hunter_env.interface.arguments import EnvArguments, render_arguments
+from hunter_env.interface.learning import (
+    CYCLE_OBS_DTYPE,
+    CycleStats,
+    cycle_observation_bounds,
+    observe_cycle,
+)
+from hunter_env.interface.observation import observation_bounds, observe
+from hunter_env.interface.pickling import PicklesByArguments
+from hunter_env.interface.randomization import randomization_draw
+from hunter_env.interface.render import FrameRenderer, HumanViewer
+from hunter_env.interface.reset_options import episode_gait
+from hunter_env.interface.rewards import RewardParams, progress_terms, total_reward
 from hunter_env.names import (
     ACTION_CONTRACT,
     GAIT_OPTION_CONTRACT,
@@ -40,15 +51,10 @@ from hunter_env.names import (
     STAGES,
     ActionContract,
 )
-from hunter_env.observation import observation_bounds, observe
-from hunter_env.pickling import PicklesByArguments
-from hunter_env.randomization import randomization_draw
-from hunter_env.render import FrameRenderer, HumanViewer
-from hunter_env.reset_options import episode_gait
-from hunter_env.rewards import RewardParams, progress_terms, total_reward
-from hunter_env.score import ScoreParams
-from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
+from hunter_env.task.score import ScoreParams
+from hunter_env.task.trot import FELL, REACHED_END, UNSTABLE, TrotTask
+from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams
 
 _CONTACT, _SCORE, _REWARD = ContactParams(), ScoreParams(), RewardParams()
 
@@ -126,10 +132,10 @@ class HunterEnv(gym.Env, PicklesByArguments):
     Joint ranges: abduction +-0.6, hip -1.2..2.2, knee -2.7..-0.2 rad. The observation is
     clipped to the box (MuJoCo's soft joint limits let a joint pass its limit by a hair).
 
-    ``observation_mode="cycle"``, the observation for learning: ``Box(shape=(38,),
-    dtype=float32)``, finite bounds, clipped to them; names in ``names.CYCLE_OBSERVATION_NAMES``
-    (``hunter_env/learning.py``). "The step" is the last env step's control steps (at reset: none,
-    the summaries 0):
+    ``observation_mode="cycle"``, the observation for learning: ``Box(shape=(38,), dtype=float32)``,
+    finite bounds, clipped to them; names in ``names.CYCLE_OBSERVATION_NAMES``
+    (``hunter_env/interface/learning.py``). "The step" is the last env step's control steps (at
+    reset: none, the summaries 0):
 
     | Num   | Observation                                                      | Bounds       |
     |-------|------------------------------------------------------------------|--------------|
@@ -149,8 +155,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     ## Rewards
 
-    The paper's score, Eq (4) (``hunter_env/score.py``, tracked by the task,
-    ``hunter_env/task.py``):
+    The paper's score, Eq (4) (``hunter_env/task/score.py``, tracked by the task,
+    ``hunter_env/task/trot.py``):
     S_t = S_theta + S_vmin + S_vmax with S_theta = 100 / (w1 P + w2 R + w3 Y + 1),
     S_vmin = 100 alpha1 / max(|V1|, v_floor), S_vmax = 100 alpha2 V2. Measured: the maximum
     |pitch|, |roll|, |yaw| so far (deg) and the minimum and maximum forward velocity along the
@@ -160,7 +166,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
     - ``"monotone"`` (default): the measured angles, V1 = min(0, minimum), V2 = max(0, maximum);
       never slipping back scores the largest S_vmin (100 alpha1 / v_floor). A fall is read at the
       fall as P = R = 50, Y = 180 (deg), S_vmin = 0, V2 = 0: it never outscores an episode that
-      did not fall (proof in ``hunter_env/score.py``).
+      did not fall (proof in ``hunter_env/task/score.py``).
     - ``"paper"``: the paper's rule, a missing V1 (never backward) or V2 contributes 0, so a robot
       that never slips back gets S_vmin = 0; a fall is read as measured.
 
@@ -171,11 +177,11 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     ``reward_mode="progress"``, a reward to learn from, Markov in the ``"cycle"`` observation:
     the sum, in this order, of ``reward_progress`` = ``progress_reward_weight`` x the course
-    distance gained in the step (m), ``reward_stability`` = -``stability_cost_weight`` x
-    (w1 P_c + w2 R_c + w3 Y_c), P_c, R_c, Y_c the step's maximum abs(pitch), abs(roll), abs(yaw)
-    (rad), ``reward_fall`` = -``fall_penalty`` on the step that falls, ``reward_success`` =
-    ``success_bonus`` on the step that reaches the goal (``hunter_env/rewards.py``); each term is
-    in the step's ``info``. The score is tracked and reported in ``info`` as in the default.
+    distance gained in the step (m), ``reward_stability`` = -``stability_cost_weight`` x (w1 P_c +
+    w2 R_c + w3 Y_c), P_c, R_c, Y_c the step's maximum abs(pitch), abs(roll), abs(yaw) (rad),
+    ``reward_fall`` = -``fall_penalty`` on the step that falls, ``reward_success`` =
+    ``success_bonus`` on the step that reaches the goal (``hunter_env/interface/rewards.py``); each
+    term is in the step's ``info``. The score is tracked and reported in ``info`` as in the default.
 
     ## Info
 
@@ -298,7 +304,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
 
     #: what ``reset(seed=seed)`` draws for the domain randomization, building nothing
-    #: (:func:`hunter_env.randomization.randomization_draw`): a tuner chooses its scenarios by it
+    #: (:func:`hunter_env.interface.randomization.randomization_draw`): a tuner chooses its
+    #: scenarios by it
     randomization_draw = staticmethod(randomization_draw)
 
     @classmethod
@@ -436,7 +443,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     def _reward(self, score: dict[str, float], fell: bool, success: bool) -> tuple[float, dict]:
         """The step's reward and its terms for ``info`` (Rewards): the increase of S_t, taken
-        against the running return; or the progress terms (:mod:`hunter_env.rewards`)."""
+        against the running return; or the progress terms (:mod:`hunter_env.interface.rewards`)."""
         if self._args.reward_mode == "score":
             return score["S_t"] - self._return, {}
         terms = progress_terms(
@@ -488,7 +495,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
         sim.set_params(gait_of(physical, self._gait))
         if self._cycle is not None:
             self._cycle.start()
-        event = sim.run(self._control_steps, task)
+        event = loop.run(sim, self._control_steps, task)
         unstable, fell, success = event == UNSTABLE, event == FELL, event == REACHED_END
         reward, terms = 0.0, dict.fromkeys(self._reward_terms, 0.0)
         if not unstable:

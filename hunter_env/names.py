@@ -110,7 +110,7 @@ OBSERVATION_NAMES = (
 )
 OBS_DIM = len(OBSERVATION_NAMES)
 
-# -- the observation for learning (``observation_mode="cycle"``, hunter_env/learning.py) -------
+# -- the observation for learning (``observation_mode="cycle"``, hunter_env/interface/learning.py)
 #: the body angles (rad) and rates (rad/s) summarized over the last env step's control steps
 CYCLE_SIGNALS = ("roll", "pitch", "yaw", "gyro_x", "gyro_y", "gyro_z")
 #: the learning observation's components, in order (the table in ``HunterEnv``'s docstring):
@@ -151,8 +151,8 @@ REWARD_MODES = ("score", "progress")
 REWARD_TERMS = ("reward_progress", "reward_stability", "reward_fall", "reward_success")
 
 # -- score -------------------------------------------------------------------------------------
-#: the score keys of the env's ``info`` and of ``TrotTask.breakdown()``: the Eq (4) terms and
-#: their inputs as read for the episode (P, R, Y in deg, V1, V2 in m/s; ``hunter_env/score.py``)
+#: the score keys of the env's ``info`` and of ``TrotTask.breakdown()``: the Eq (4) terms and their
+#: inputs as read for the episode (P, R, Y in deg, V1, V2 in m/s; ``hunter_env/task/score.py``)
 SCORE_KEYS = ("S_theta", "S_vmin", "S_vmax", "S_t", "P", "R", "Y", "V1", "V2")
 #: the episode's measurements behind P, R, Y, V1, V2 (same info and breakdown, after SCORE_KEYS):
 #: the maximum |pitch|, |roll|, |yaw| (deg), the minimum and maximum cycle-average velocity (m/s)
@@ -166,5 +166,5 @@ MEASURED_KEYS = (
 #: the terms of Eq (4): the total and its three parts
 FITNESS_KEYS = ("S_t", "S_theta", "S_vmin", "S_vmax")
 #: no episode scores below this on any of FITNESS_KEYS: every term of Eq (4) is >= 0
-#: (hunter_env/score.py), so a failure's fitness must be below it
+#: (hunter_env/task/score.py), so a failure's fitness must be below it
 FITNESS_FLOOR = 0.0

@@ -12,8 +12,8 @@ import gymnasium as gym
 import pytest
 
 import hunter_env
-from hunter_env.arguments import course_episode_steps
-from hunter_env.terrain import Course
+from hunter_env.interface.arguments import course_episode_steps
+from hunter_env.world.terrain import Course
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL_CARD = ROOT / "hunter_env" / "assets" / "README.md"

@@ -14,10 +14,10 @@
   seed), worker start-up excluded; ``speedup`` between them;
 - ``yaw_run_projected_s``: 30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up;
 - ``limit_steps_per_s``: the physical limit of the env's workload: its default-gait episode
-  replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the
-  same contacts and solver work, :meth:`hunter_env.timing.Workload.replay_s`); ``limit_ratio``:
-  the env's physics steps per second on that episode over the limit's, the median over pairs of
-  runs (the episode through the env, then its replay);
+  replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the same
+  contacts and solver work, :meth:`hunter_env.tools.timing.Workload.replay_s`); ``limit_ratio``: the
+  env's physics steps per second on that episode over the limit's, the median over pairs of runs
+  (the episode through the env, then its replay);
 - ``parallel_limit``: the replay's total throughput in two processes at once over one process's;
   ``parallel_efficiency``: ``speedup`` / parallel_limit of the rounds whose parallel_limit is at
   least ``MIN_PARALLEL_LIMIT`` (1.5; below it a second core was not free, and a speedup cannot be
@@ -27,13 +27,13 @@
   tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
   with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
 - ``controller_us``, ``readout_us``, ``physics_us``, ``task_us``: the mean cost of one control
-  step of that episode, each part called from Python (:meth:`hunter_env.timing.Workload.split`:
-  what a loop with a listener of its own pays); ``loop_us``: the controller, read-out and task
-  together as the env runs them, in the compiled episode loop with the physics taken out
-  (:meth:`hunter_env.timing.Workload.loop_us`);
+  step of that episode, each part called from Python
+  (:meth:`hunter_env.tools.timing.Workload.split`: what a loop with a listener of its own pays);
+  ``loop_us``: the controller, read-out and task together as the env runs them, in the compiled
+  episode loop with the physics taken out (:meth:`hunter_env.tools.timing.Workload.loop_us`);
 - ``compile_s``, ``compile_warm_s``: the controller's JIT compilation in a fresh process with an
   empty cache, and its loading from the cache in another one
-  (:func:`hunter_env.timing.compile_seconds`).
+  (:func:`hunter_env.tools.timing.compile_seconds`).
 
 The raw, env and limit measurements alternate over ``ROUNDS`` rounds, and so do the 1- and
 2-worker evaluations with the one- and two-process replays; every figure is the median of its
@@ -68,9 +68,9 @@ from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenari
 from evolve.ga.progress import Meter
 from evolve.records.provenance import versions
 from evolve.records.streams import output
-from hunter_env import timing
 from hunter_env.env import default_action
-from hunter_env.model import build_model
+from hunter_env.tools import timing
+from hunter_env.world.model import build_model
 
 ROUNDS = 3
 #: the ratios of the bench, each the median of ROUNDS interleaved samples (their spread in the

@@ -1,11 +1,11 @@
 """evolve evaluate RUN_DIR|best.json: the held-out test of a tuned gait.
 
 The gait of best.json and, beside it on the same episodes, the controller's default gait and the
-paper's Sec III.E gait (hunter_env.actions) trot N randomized variants of each course (default:
-50 of slope1 and 50 of slope2). The variants are drawn by the env at reset from held-out seeds,
-which no tuning scenario uses (evolve/evaluation/scenarios.py: tuning seeds lie in [0, 2**32),
-held-out ones in [2**32, 2**33)), with the run's evaluation.randomize, or, for a run without one,
-slope jitter 5 deg, friction 0.5-0.9, trunk mass x0.9-1.1, reset noise 0.02.
+paper's Sec III.E gait (hunter_env.interface.actions) trot N randomized variants of each course
+(default: 50 of slope1 and 50 of slope2). The variants are drawn by the env at reset from held-out
+seeds, which no tuning scenario uses (evolve/evaluation/scenarios.py: tuning seeds lie in [0,
+2**32), held-out ones in [2**32, 2**33)), with the run's evaluation.randomize, or, for a run without
+one, slope jitter 5 deg, friction 0.5-0.9, trunk mass x0.9-1.1, reset noise 0.02.
 
 Per course and gait: reached the end and fell (% of N), the mean over the episodes of the
 measured maximum |pitch|, |roll|, |yaw| (deg), the slip (mean of min(0, the minimum cycle-average
@@ -62,7 +62,7 @@ from evolve.ga.progress import Meter
 from evolve.records import streams
 from evolve.records.atomicio import atomic_write, check_writable, jsonable, write_json
 from evolve.records.streams import output
-from hunter_env.actions import default_action, paper_action
+from hunter_env.interface.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES
 
 DEFAULT_COURSES = ("slope1", "slope2")

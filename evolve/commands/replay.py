@@ -5,7 +5,7 @@ The replay runs the same :func:`evolve.evaluation.fitness.run_episode` as the GA
 scenario 0: its course, its randomization (the run's ``evaluation``), its reset seed and the
 genome's gait options (:func:`scenario_zero`), so it reproduces scenario 0's stored fitness exactly
 (with one plain scenario, the run's fitness); a :class:`Recorder`, a listener of the simulation
-(``env.unwrapped.sim``, a :class:`hunter_env.simulation.HunterSim`), reads it after every
+(``env.unwrapped.sim``, a :class:`hunter_env.sim.simulation.HunterSim`), reads it after every
 control step and changes nothing.
 """
 

@@ -51,7 +51,7 @@ from evolve.records import streams
 from evolve.records.atomicio import check_writable, first_missing, remove_empty_dirs
 from evolve.records.provenance import differences, result_versions
 from evolve.records.streams import output
-from hunter_env.display import viewer_unavailable
+from hunter_env.interface.display import viewer_unavailable
 
 
 @contextlib.contextmanager

@@ -13,7 +13,7 @@ An env's domain-randomization draw for a reset seed, without building it (what s
 scenarios are chosen by, :mod:`evolve.evaluation.scenarios`), is the entry point's
 ``randomization_draw`` (a static or class method taking the seed, the course and the DR keyword
 arguments, returning an object with ``.friction`` and ``.first_slope_deg``; HunterEnv declares
-:func:`hunter_env.randomization.randomization_draw`).
+:func:`hunter_env.interface.randomization.randomization_draw`).
 """
 
 from __future__ import annotations

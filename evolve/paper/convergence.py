@@ -19,8 +19,8 @@ from evolve.paper.facts import PAPER_GAIT, PAPER_PERIOD_S
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
 from hunter_env.clock import is_whole
-from hunter_env.model import DEFAULT_TIMESTEP
-from hunter_env.simulation import DEFAULT_CONTROL_DT
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
+from hunter_env.world.model import DEFAULT_TIMESTEP
 
 #: control periods of the rate study (s), and the physics timestep they all run at (s)
 CONTROL_DTS = (0.001, 0.002, 0.004, 0.005, 0.01)

@@ -10,8 +10,8 @@ from evolve.paper.facts import PAPER_GAIT, PAPER_PERIOD_S
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
 from hunter_env.clock import is_whole
-from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, paper_damping_ratio
-from hunter_env.simulation import DEFAULT_CONTROL_DT
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
+from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams, paper_damping_ratio
 
 #: each study's courses and how long a run lasts there (s): the flat course's goal is not
 #: reached in 20 s

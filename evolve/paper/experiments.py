@@ -13,8 +13,8 @@ from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
 from hunter_env.control.gait import GaitParams
 from hunter_env.control.kinematics import LegGeometry
-from hunter_env.model import DEFAULT_TIMESTEP
 from hunter_env.names import LEGS
+from hunter_env.world.model import DEFAULT_TIMESTEP
 
 #: section 3's control settings (result keys) and their ControlSwitches
 ALL_CONTROLS, NO_IMPEDANCE = "all controls", "no impedance"

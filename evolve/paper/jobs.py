@@ -15,12 +15,13 @@ from typing import Any
 import numpy as np
 
 from evolve.evaluation.backends import Backend, make_backend
+from hunter_env import loop
 from hunter_env.control.gait import ControlSwitches, GaitParams
-from hunter_env.model import ContactParams
 from hunter_env.names import LEGS, MEASURED_KEYS, SCORE_KEYS
-from hunter_env.score import read_episode, score_terms
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import REACHED_END, TrotTask
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.score import read_episode, score_terms
+from hunter_env.task.trot import REACHED_END, TrotTask
+from hunter_env.world.model import ContactParams
 
 #: reset noise of every repeated simulation (rad, rad/s), as in the model card's studies
 NOISE_RAD = 0.02
@@ -150,7 +151,7 @@ def simulate(job: Job) -> dict[str, Any]:
     for listener in (task, readouts, feet):
         if listener is not None:
             sim.add_listener(listener)
-    event = sim.run(int(round(job.seconds / config.control_dt)), task)
+    event = loop.run(sim, int(round(job.seconds / config.control_dt)), task)
     score = task.breakdown()
     paper = replace(task.tracker.params, score_reading="paper")
     return {

@@ -29,7 +29,7 @@ from evolve.paper import weights_grid as wg
 from evolve.paper import weights_sweep as ws
 from evolve.paper.report import Report, md_table
 from evolve.records.atomicio import jsonable
-from hunter_env.score import ScoreParams
+from hunter_env.task.score import ScoreParams
 
 GRID_FILE, FIGURE_FILE = "weights_grid.csv", "weights.png"
 #: the table's columns after the row's name
@@ -194,7 +194,7 @@ Gaits per success rate (the share of its courses whose end a gait reached): {lev
 Every episode is then re-scored, without simulating, under {r["combinations"]} combinations
 (w1 = w2 = w in {list(wg.W_GRID)}, w3 = {list(wg.W3_RATIOS)} w, alpha1 in
 {list(wg.ALPHA1_GRID)} m/s, alpha2 in {list(wg.ALPHA2_GRID)} s/m, v_floor in
-{list(wg.V_FLOOR_GRID)} m/s) with the env's own Eq (4) (`hunter_env/score.py`), monotone
+{list(wg.V_FLOOR_GRID)} m/s) with the env's own Eq (4) (`hunter_env/task/score.py`), monotone
 reading. rho: Spearman's rank correlation between a gait's mean S_t and its success rate;
 shares: each term's part of S_t summed over all episodes.
 

@@ -1,11 +1,11 @@
 """The weight study's offline part: recorded episodes re-scored under a grid of Eq (4)'s weights,
 no simulation.
 
-Each episode is kept as what it measured (:class:`hunter_env.score.Measured`), whether it fell
-and whether it reached the end; a weight combination is a :class:`~hunter_env.score.ScoreParams`
-and an episode's terms under it are ``score_terms(read_episode(...))``, the very functions the
-env scores with, so the study and the env cannot drift apart (a test re-scores a real episode to
-the env's S_t bit for bit).
+Each episode is kept as what it measured (:class:`hunter_env.task.score.Measured`), whether it fell
+and whether it reached the end; a weight combination is a
+:class:`~hunter_env.task.score.ScoreParams` and an episode's terms under it are
+``score_terms(read_episode(...))``, the very functions the env scores with, so the study and the env
+cannot drift apart (a test re-scores a real episode to the env's S_t bit for bit).
 
 A combination is judged by how its S_t ranks gaits by success: the Spearman rank correlation
 between each genome's mean S_t over its courses and its success rate (the share of its courses
@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from hunter_env.score import Measured, ScoreParams, read_episode, score_terms
-from hunter_env.task import FALL_ANGLE_DEG
+from hunter_env.task.score import Measured, ScoreParams, read_episode, score_terms
+from hunter_env.task.trot import FALL_ANGLE_DEG
 
 #: the grid: w = w1 = w2 (per deg), w3 = ratio w, alpha1 (m/s), alpha2 (s/m), v_floor (m/s)
 W_GRID = (0.01, 0.03, 0.1, 0.3, 1.0, 3.0)

@@ -39,9 +39,9 @@ from evolve.evaluation.scenarios import (
     outcome,
 )
 from evolve.paper import weights_grid as wg
-from hunter_env.actions import default_action, paper_action
+from hunter_env.interface.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES, FITNESS_KEYS, MEASURED_KEYS
-from hunter_env.score import Measured
+from hunter_env.task.score import Measured
 
 #: the seed of the study's streams: genomes ("weights/genomes") and courses ("weights/<j>")
 STUDY_SEED = 0
@@ -221,7 +221,8 @@ def read_episodes(path: Path) -> list[dict[str, Any]]:
 def study_episodes(rows: Sequence[dict[str, Any]]) -> list[wg.Episode]:
     """The episodes the grid re-scores: those that ended normally (status ok). A velocity the
     env reports as 0.0 because it was never measured reads and scores as "none" does under both
-    readings (hunter_env/score.py: V1 = min(0, .), V2 = max(0, .), or absent if not < 0 / >= 0)."""
+    readings (hunter_env/task/score.py: V1 = min(0, .), V2 = max(0, .), or absent if not < 0
+    / >= 0)."""
     return [
         wg.Episode(
             r["genome"],

@@ -1,7 +1,7 @@
 <!--
   HUNTER (Hanyang UNiversity TEtrapod Robot), the simplified simulation model of
   "Control for Quadruped Robots in Trotting on Horizontal and Slanted Surfaces".
-  Robot only; the ground is added by scene.xml or by hunter_env/model.py (terrain courses).
+  Robot only; the ground is added by scene.xml or by hunter_env/world/model.py (terrain courses).
   Units: SI, angles in radians. Model card: hunter_env/assets/README.md.
 
   Frame: x forward, y left, z up. Legs: FL, FR, HL, HR (fore/hind, left/right), each with
@@ -34,7 +34,7 @@
       </default>
       <default class="collision">
         <!-- Contact parameters of every collision geom and of scene.xml's floor: ContactParams'
-             defaults (a test checks they agree); hunter_env/model.py sets them from
+             defaults (a test checks they agree); hunter_env/world/model.py sets them from
              ContactParams on the robot and on every terrain geom when it builds a model. -->
         <geom group="3" contype="1" conaffinity="0" density="0" condim="3"
               friction="0.6 0.005 0.0001" solref="0.012555875118843767 1" solimp="0.99 0.99 0.001 0.5 2"/>

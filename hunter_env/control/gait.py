@@ -263,6 +263,7 @@ class TrotController:
         self._state = np.zeros(kn.N_STATE)
         self._report = np.zeros(kn.N_REPORT)
         self._q = np.zeros(12)
+        self._arrays = kn.KernelArrays(self._prm, self._state, self._report)
         #: the slope recognizer (its settings, and a view of this controller's state)
         self.recognizer = replace(
             recognizer or SlopeRecognizer(), state=kn.slope_state(self._state)
@@ -335,14 +336,14 @@ class TrotController:
         return kn.expected_load(theta, self._prm[kn.P_BLEND_RAD], self._prm[kn.P_HALF_WEIGHT])
 
     # -- the control step -----------------------------------------------------------------------
-    def compiled_arrays(self, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(prm, state, report) for compiled code that calls :func:`kernel.control_step` itself
-        (the episode loop, ``hunter_env/task.py``), with the control period ``dt_s`` packed as
+    def compiled_arrays(self, dt_s: float) -> kn.KernelArrays:
+        """The arrays for compiled code that calls :func:`kernel.control_step` itself (the
+        episode loop, :mod:`hunter_env.loop`), with the control period ``dt_s`` packed as
         :meth:`step` packs it."""
         if dt_s != self._dt_s:
             self._dt_s = dt_s
             kn.pack_period(self._prm, dt_s, self.recognizer)
-        return self._prm, self._state, self._report
+        return self._arrays
 
     def step(
         self,

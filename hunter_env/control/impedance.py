@@ -2,7 +2,7 @@
 
 Input: the contact force f on a foot (N); output: a position offset delta (m) that is added to
 the desired foot position before inverse kinematics. One filter state per foot, integrated with
-semi-implicit Euler at the control rate. The functions are compiled (``control/jit.py``) and
+semi-implicit Euler at the control rate. The functions are compiled (``compiled/jit.py``) and
 take floats or arrays.
 """
 
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hunter_env.control import fastmath as fm
-from hunter_env.control.jit import jit
+from hunter_env.compiled import fastmath as fm
+from hunter_env.compiled.jit import jit
 
 
 @jit

@@ -6,50 +6,127 @@ controller, :func:`pack_fixed`, and once per control period, :func:`pack_period`
 controller's state; the report (what ``ControllerState`` shows); the four foot forces in; the
 12 joint targets out. It allocates nothing and calls the equation functions of
 ``trajectory.py``, ``impedance.py``, ``kinematics.py`` and ``slope.py`` (compiled with it,
-``control/jit.py``), and the controller's own pieces below.
+``compiled/jit.py``), and the controller's own pieces below.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import types
 
-from hunter_env.control import fastmath as fm
+from hunter_env.compiled import fastmath as fm
+from hunter_env.compiled.jit import jit, jit_disabled
+from hunter_env.compiled.layout import Layout
 from hunter_env.control import impedance as imp
 from hunter_env.control import kinematics as kin
 from hunter_env.control import slope as sl
 from hunter_env.control import trajectory as tr
-from hunter_env.control.jit import jit, jit_disabled
 from hunter_env.control.kinematics import LEG_END, LEG_SIDE
 
 GRAVITY = 9.81
 NOMINAL_SLOPE_RAD = math.radians(15.0)
 
 # -- parameters (float array, packed per gait; flags 1.0 / 0.0; per-leg blocks of 4) ------------
-(
-    P_DT, P_STRIDE, P_HEIGHT, P_PERIOD, P_Z0, P_BENDING, P_MASS, P_K, P_B_NOMINAL, P_B_FIXED,
-    P_HAS_B_FIXED, P_BETA, P_GAMMA, P_TRANSITION, P_RAMP, P_BLEND_RAD, P_HALF_WEIGHT,
-    P_ROTATE_PITCH, P_IMPEDANCE, P_POSITION, P_VARIABLE, P_RECOGNITION, P_TAN_NOMINAL,
-    P_LOW_PASS, P_REF_PITCH, P_DEADBAND, P_MIN_HOLD, P_YAW_REF, P_YAW_STEP, P_ROLL_REF,
-    P_KAPPA_STEP, P_LEVELS, P_THIGH, P_SHANK, P_ABDUCTION, P_FOOT_RADIUS, P_STANCE_DEPTH,
-    P_THRUST_GAIN, P_THRUST_MAX,
-) = range(39)  # fmt: skip
-P_HIP_X, P_FOOT_Y_HIP, P_FOOT_Y, P_SIDE, P_END, P_PHASE = range(39, 63, 4)
-N_PARAMS = 63
+PARAMS = Layout("controller parameters")
+# the control period and what follows from it (pack_period)
+P_DT = PARAMS.slot("dt_s")
+P_LOW_PASS = PARAMS.slot("low_pass")
+# the gait (pack_gait)
+P_STRIDE = PARAMS.slot("stride_m")
+P_HEIGHT = PARAMS.slot("foot_height_m")
+P_PERIOD = PARAMS.slot("period_s")
+P_Z0 = PARAMS.slot("center_z_m")
+P_BENDING = PARAMS.slot("bending_m")
+P_MASS = PARAMS.slot("mass_kg")
+P_K = PARAMS.slot("stiffness_n_per_m")
+P_B_NOMINAL = PARAMS.slot("damping_n_s_per_m")
+P_B_FIXED = PARAMS.slot("fixed_damping_n_s_per_m")
+P_HAS_B_FIXED = PARAMS.slot("has_fixed_damping")
+P_BETA = PARAMS.slot("beta")
+P_GAMMA = PARAMS.slot("gamma")
+P_TRANSITION = PARAMS.slot("transition_s")
+P_RAMP = PARAMS.slot("start_ramp_s")
+P_BLEND_RAD = PARAMS.slot("load_blend_rad")
+P_HALF_WEIGHT = PARAMS.slot("half_weight_n")
+P_STANCE_DEPTH = PARAMS.slot("stance_depth")
+P_ROTATE_PITCH = PARAMS.slot("rotate_by_pitch")
+# fixed for a controller's life (pack_fixed): the switches, the recognizer, the variable
+# impedance and the leg geometry
+P_IMPEDANCE = PARAMS.slot("impedance")
+P_POSITION = PARAMS.slot("position_control")
+P_VARIABLE = PARAMS.slot("variable_impedance")
+P_RECOGNITION = PARAMS.slot("slope_recognition")
+P_TAN_NOMINAL = PARAMS.slot("tan_nominal_slope")
+P_REF_PITCH = PARAMS.slot("reference_pitch_rad")
+P_DEADBAND = PARAMS.slot("refine_deadband_rad")
+P_MIN_HOLD = PARAMS.slot("min_hold_s")
+P_YAW_REF = PARAMS.slot("yaw_ref_rad")
+P_YAW_STEP = PARAMS.slot("yaw_step_rad")
+P_ROLL_REF = PARAMS.slot("roll_ref_rad")
+P_KAPPA_STEP = PARAMS.slot("kappa_step_n_per_m")
+P_LEVELS = PARAMS.slot("levels")
+P_THRUST_GAIN = PARAMS.slot("thrust_gain_per_rad")
+P_THRUST_MAX = PARAMS.slot("thrust_max_fraction")
+P_THIGH = PARAMS.slot("thigh_m")
+P_SHANK = PARAMS.slot("shank_m")
+P_ABDUCTION = PARAMS.slot("abduction_offset_m")
+P_FOOT_RADIUS = PARAMS.slot("foot_radius_m")
+# per leg, in leg order FL, FR, HL, HR
+P_HIP_X = PARAMS.block("hip_x_m", 4)
+P_FOOT_Y_HIP = PARAMS.block("foot_y_in_hip_m", 4)
+P_FOOT_Y = PARAMS.block("foot_y_m", 4)
+P_SIDE = PARAMS.block("side", 4)
+P_END = PARAMS.block("end", 4)
+P_PHASE = PARAMS.block("phase_rad", 4)
+N_PARAMS = PARAMS.size
 
 # -- state: the clock, the centre movement p(t), the recognizer, the admittance, scratch -------
-S_TIME, S_P_FROM, S_P_TO, S_P_START = range(4)
-S_SLOPE = 4  # sl.STATE_SIZE entries
-S_ADMITTANCE = S_SLOPE + sl.STATE_SIZE  # (2, 8): delta, then delta'; 0-3 measured, 4-7 expected
-S_CENTER_X, S_CENTER_Z, S_LOAD = range(S_ADMITTANCE + 16, S_ADMITTANCE + 28, 4)
-N_STATE = S_LOAD + 4
+STATE = Layout("controller state")
+S_TIME = STATE.slot("time_s")
+S_P_FROM = STATE.slot("p_from_m")
+S_P_TO = STATE.slot("p_to_m")
+S_P_START = STATE.slot("p_start_s")
+S_SLOPE = STATE.block("slope", sl.STATE_SIZE)
+#: (2, 8): delta, then delta'; entries 0-3 filter the measured forces, 4-7 the expected loads
+S_ADMITTANCE = STATE.block("admittance", 16)
+S_CENTER_X = STATE.block("center_x_m", 4)
+S_CENTER_Z = STATE.block("center_z_m", 4)
+S_LOAD = STATE.block("expected_load_n", 4)
+N_STATE = STATE.size
 
 # -- report: ControllerState's values after a step ------------------------------------------------
-R_STAGE, R_TARGET, R_ESTIMATE, R_POSTURE, R_ROTATION, R_P, R_LEVEL, R_PHASE = range(8)
-R_STIFFNESS, R_OFFSET, R_SWING, R_FEET_X, R_FEET_Y, R_FEET_Z, R_FORCE = range(8, 36, 4)
-N_REPORT = 36
+REPORT = Layout("controller report")
+R_STAGE = REPORT.slot("stage")
+R_TARGET = REPORT.slot("target_slope_rad")
+R_ESTIMATE = REPORT.slot("slope_estimate_rad")
+R_POSTURE = REPORT.slot("posture_angle_rad")
+R_ROTATION = REPORT.slot("rotation_rad")
+R_P = REPORT.slot("p_m")
+R_LEVEL = REPORT.slot("impedance_level")
+R_PHASE = REPORT.slot("phase_rad")
+R_STIFFNESS = REPORT.block("stiffness_n_per_m", 4)
+R_OFFSET = REPORT.block("offset_m", 4)
+R_SWING = REPORT.block("swing", 4)
+R_FEET_X = REPORT.block("foot_x_m", 4)
+R_FEET_Y = REPORT.block("foot_y_m", 4)
+R_FEET_Z = REPORT.block("foot_z_m", 4)
+R_FORCE = REPORT.block("force_n", 4)
+N_REPORT = REPORT.size
+
+
+class KernelArrays(NamedTuple):
+    """The three arrays :func:`control_step` works on (what compiled callers are handed,
+    :meth:`hunter_env.control.gait.TrotController.compiled_arrays`)."""
+
+    #: the parameters, layout :data:`PARAMS`
+    prm: np.ndarray
+    #: the state, layout :data:`STATE`
+    state: np.ndarray
+    #: the report of the last step, layout :data:`REPORT`
+    report: np.ndarray
 
 
 def slope_state(state: np.ndarray) -> np.ndarray:
@@ -173,30 +250,25 @@ def expected_load(theta, blend_rad, half_weight_n):
     return w * half_weight_n
 
 
-# -- the step ----------------------------------------------------------------------------------
-@jit
-def control_step(prm, state, report, roll, pitch, yaw, force, q):
-    """One control step (``gait.py``'s docstring, parts 1-5): the 12 joint targets into ``q``;
-    ``state`` advanced by prm[P_DT]; ``report`` rewritten. Angles in rad, ``force``: the four
-    foot forces along the trunk z axis (N)."""
-    t, dt = state[S_TIME], prm[P_DT]
+# -- the step: its five parts (gait.py's docstring), then the step itself ------------------------
+@jit(inline=True)
+def move_center(prm, state, t, pitch, cx, cz):
+    """Parts 1-2: the centre-point polynomial p(t) (Eq (6), (9)) and the ellipse centres it
+    gives (into ``cx``, ``cz``), the slope recognition (Fig 7), which starts a new movement
+    toward the target's bend, and the ellipse's rotation (Eq (3)). Returns (p now, the posture
+    angle, the target ground angle, the rotation), rad and m."""
     slope = state[S_SLOPE : S_SLOPE + sl.STATE_SIZE]
-    cx = state[S_CENTER_X : S_CENTER_X + 4]
-    cz = state[S_CENTER_Z : S_CENTER_Z + 4]
-    loads = state[S_LOAD : S_LOAD + 4]
-    hip_x, side = prm[P_HIP_X : P_HIP_X + 4], prm[P_SIDE : P_SIDE + 4]
-    end, phase = prm[P_END : P_END + 4], prm[P_PHASE : P_PHASE + 4]
     recognition = prm[P_RECOGNITION] != 0.0
-
-    # 1-2. slope recognition and the centre-point polynomial, Eq (6) and (9)
     p_now = tr.center_polynomial(
         t, state[S_P_START], prm[P_TRANSITION], state[S_P_FROM], state[S_P_TO]
     )
-    ellipse_centers(p_now, hip_x, end, prm[P_Z0], prm[P_GAMMA], cx, cz)
+    ellipse_centers(
+        p_now, prm[P_HIP_X : P_HIP_X + 4], prm[P_END : P_END + 4], prm[P_Z0], prm[P_GAMMA], cx, cz
+    )
     posture = posture_angle(cx, cz)
     if recognition and t >= prm[P_RAMP]:
         a, ref, band, hold = prm[P_LOW_PASS], prm[P_REF_PITCH], prm[P_DEADBAND], prm[P_MIN_HOLD]
-        changed = sl.recognize_slope(slope, pitch, posture, dt, a, ref, band, hold)
+        changed = sl.recognize_slope(slope, pitch, posture, prm[P_DT], a, ref, band, hold)
         if changed and prm[P_POSITION] != 0.0:
             state[S_P_FROM] = p_now
             state[S_P_TO] = target_bend(slope[sl.TARGET], prm[P_BENDING], prm[P_TAN_NOMINAL])
@@ -206,9 +278,14 @@ def control_step(prm, state, report, roll, pitch, yaw, force, q):
         rot = posture
     else:
         rot = slope[sl.PITCH_FILTERED] if target != 0.0 else 0.0
+    return p_now, posture, target, rot
 
-    # 3. per leg: ellipse (Eq 1-2) with heights (Eq 7-8), rotation (Eq 3), expected load; the
-    # yaw control's thrust (Sec III.C) lengthens one side's stride
+
+@jit(inline=True)
+def place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads):
+    """Part 3, per leg: the ellipse (Eq 1-2) with the heights of Eq (7)-(8), rotated (Eq 3),
+    about its centre; the yaw control's thrust (Sec III.C) lengthens one side's stride. The
+    desired foot points and the swing flags into ``report``, the expected loads into ``loads``."""
     yaw_control = prm[P_IMPEDANCE] != 0.0 and prm[P_VARIABLE] != 0.0
     thrust_gain = prm[P_THRUST_GAIN] if yaw_control else 0.0
     ramp = min(1.0, t / prm[P_RAMP]) if prm[P_RAMP] > 0 else 1.0
@@ -220,63 +297,80 @@ def control_step(prm, state, report, roll, pitch, yaw, force, q):
     h_stance = h_nominal * prm[P_STANCE_DEPTH]
     base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
     for i in range(4):
-        theta = base + phase[i]
-        if end[i] * p_now > 0.0:  # a bending leg carries the compensated heights
+        theta = base + prm[P_PHASE + i]
+        if prm[P_END + i] * p_now > 0.0:  # a bending leg carries the compensated heights
             ez = tr.ellipse_z(theta, h_up, h_low)
         else:
             ez = tr.ellipse_z(theta, h_nominal, h_stance)
-        stride_i = tr.thrust_stride(stride, yaw, side[i], thrust_gain, prm[P_THRUST_MAX])
+        stride_i = tr.thrust_stride(stride, yaw, prm[P_SIDE + i], thrust_gain, prm[P_THRUST_MAX])
         ex, ez = tr.rotate_trajectory(tr.ellipse_x(theta, stride_i), ez, rot)
         report[R_FEET_X + i] = cx[i] + ex
         report[R_FEET_Z + i] = cz[i] + ez
         loads[i] = expected_load(theta, prm[P_BLEND_RAD], prm[P_HALF_WEIGHT])
         report[R_SWING + i] = tr.in_swing(theta)
 
-    # 4. admittance along body z (Eq 5) with the variable stiffness of Eq (10)
+
+@jit(inline=True)
+def comply(prm, state, report, roll, yaw, force, loads):
+    """Part 4: the admittance along body z (Eq 5) with the variable stiffness of Eq (10): each
+    leg's stiffness and offset into ``report``, the offset added to its desired foot height.
+    Returns the impedance level (0 with fixed impedance or none)."""
     k_nom, level = prm[P_K], 0
     for i in range(4):
         report[R_STIFFNESS + i] = k_nom
         report[R_OFFSET + i] = 0.0
-    if prm[P_IMPEDANCE] != 0.0:
-        if prm[P_VARIABLE] != 0.0:
-            level = imp.impedance_level(
-                yaw, roll, prm[P_YAW_REF], prm[P_YAW_STEP], prm[P_ROLL_REF], int(prm[P_LEVELS])
-            )
-            for i in range(4):
-                report[R_STIFFNESS + i] = imp.leg_stiffness(
-                    k_nom, prm[P_KAPPA_STEP], level, yaw, side[i]
-                )
-        mass = prm[P_MASS]
-        delta = state[S_ADMITTANCE : S_ADMITTANCE + 8]
-        rate = state[S_ADMITTANCE + 8 : S_ADMITTANCE + 16]
+    if prm[P_IMPEDANCE] == 0.0:
+        return level
+    if prm[P_VARIABLE] != 0.0:
+        level = imp.impedance_level(
+            yaw, roll, prm[P_YAW_REF], prm[P_YAW_STEP], prm[P_ROLL_REF], int(prm[P_LEVELS])
+        )
         for i in range(4):
-            k_i = report[R_STIFFNESS + i]
-            b_i = prm[P_B_FIXED] if prm[P_HAS_B_FIXED] != 0.0 else imp.critical_damping(mass, k_i)
-            delta[i], rate[i] = imp.admittance_step(delta[i], rate[i], force[i], dt, mass, b_i, k_i)
-            j = i + 4
-            delta[j], rate[j] = imp.admittance_step(
-                delta[j], rate[j], loads[i], dt, mass, prm[P_B_NOMINAL], k_nom
+            report[R_STIFFNESS + i] = imp.leg_stiffness(
+                k_nom, prm[P_KAPPA_STEP], level, yaw, prm[P_SIDE + i]
             )
-        for i in range(4):
-            report[R_OFFSET + i] = delta[i] - delta[i + 4]
-            report[R_FEET_Z + i] += report[R_OFFSET + i]
+    mass, dt = prm[P_MASS], prm[P_DT]
+    delta = state[S_ADMITTANCE : S_ADMITTANCE + 8]
+    rate = state[S_ADMITTANCE + 8 : S_ADMITTANCE + 16]
+    for i in range(4):
+        k_i = report[R_STIFFNESS + i]
+        b_i = prm[P_B_FIXED] if prm[P_HAS_B_FIXED] != 0.0 else imp.critical_damping(mass, k_i)
+        delta[i], rate[i] = imp.admittance_step(delta[i], rate[i], force[i], dt, mass, b_i, k_i)
+        j = i + 4
+        delta[j], rate[j] = imp.admittance_step(
+            delta[j], rate[j], loads[i], dt, mass, prm[P_B_NOMINAL], k_nom
+        )
+    for i in range(4):
+        report[R_OFFSET + i] = delta[i] - delta[i + 4]
+        report[R_FEET_Z + i] += report[R_OFFSET + i]
+    return level
 
-    # 5. inverse kinematics
+
+@jit(inline=True)
+def solve_joints(prm, report, q):
+    """Part 5: the 12 joint targets of the desired foot points (analytic inverse kinematics)
+    into ``q``."""
     thigh, shank, abduction = prm[P_THIGH], prm[P_SHANK], prm[P_ABDUCTION]
     for i in range(4):
-        px, py, pz = report[R_FEET_X + i] - hip_x[i], prm[P_FOOT_Y_HIP + i], report[R_FEET_Z + i]
+        px = report[R_FEET_X + i] - prm[P_HIP_X + i]
+        py, pz = prm[P_FOOT_Y_HIP + i], report[R_FEET_Z + i]
         q[3 * i], q[3 * i + 1], q[3 * i + 2] = kin.joints_for_foot(
-            px, py, pz, side[i], thigh, shank, abduction
+            px, py, pz, prm[P_SIDE + i], thigh, shank, abduction
         )
 
-    # report
+
+@jit(inline=True)
+def write_report(prm, state, report, target, posture, rot, p_now, level, force):
+    """What :class:`~hunter_env.control.gait.ControllerState` shows after the step: the stage,
+    the slope's target and estimate, the posture, the rotation, p, the impedance level, the
+    feet's y, the forces given, and the phase at the advanced clock."""
     p_from, p_to = state[S_P_FROM], state[S_P_TO]
     if abs(p_to - p_now) > 1e-9:
         report[R_STAGE] = 1 if abs(p_to) > abs(p_from) else 3
     else:
         report[R_STAGE] = 2 if target != 0.0 else 0
     report[R_TARGET] = target
-    report[R_ESTIMATE] = slope[sl.GROUND_FILTERED]
+    report[R_ESTIMATE] = state[S_SLOPE + sl.GROUND_FILTERED]
     report[R_POSTURE] = posture
     report[R_ROTATION] = rot
     report[R_P] = p_now
@@ -284,8 +378,24 @@ def control_step(prm, state, report, roll, pitch, yaw, force, q):
     for i in range(4):
         report[R_FEET_Y + i] = prm[P_FOOT_Y + i]
         report[R_FORCE + i] = force[i]
-    state[S_TIME] = t + dt
-    report[R_PHASE] = tr.gait_phase(t + dt, prm[P_PERIOD], 0.0)
+    report[R_PHASE] = tr.gait_phase(state[S_TIME], prm[P_PERIOD], 0.0)
+
+
+@jit
+def control_step(prm, state, report, roll, pitch, yaw, force, q):
+    """One control step (``gait.py``'s docstring, parts 1-5): the 12 joint targets into ``q``;
+    ``state`` advanced by prm[P_DT]; ``report`` rewritten. Angles in rad, ``force``: the four
+    foot forces along the trunk z axis (N)."""
+    t = state[S_TIME]
+    cx = state[S_CENTER_X : S_CENTER_X + 4]
+    cz = state[S_CENTER_Z : S_CENTER_Z + 4]
+    loads = state[S_LOAD : S_LOAD + 4]
+    p_now, posture, target, rot = move_center(prm, state, t, pitch, cx, cz)
+    place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads)
+    level = comply(prm, state, report, roll, yaw, force, loads)
+    solve_joints(prm, report, q)
+    state[S_TIME] = t + prm[P_DT]
+    write_report(prm, state, report, target, posture, rot, p_now, level, force)
 
 
 #: the argument types :meth:`TrotController.step` passes: float64 arrays and float angles

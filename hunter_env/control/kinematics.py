@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hunter_env.control import fastmath as fm
-from hunter_env.control.jit import jit
+from hunter_env.compiled import fastmath as fm
+from hunter_env.compiled.jit import jit
 
 #: +1 for left legs, -1 for right legs
 LEG_SIDE = np.array([1.0, -1.0, 1.0, -1.0])

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hunter_env.control.jit import jit
+from hunter_env.compiled.jit import jit
 
 #: the recognizer's state array: its entries
 PITCH_FILTERED, GROUND_FILTERED, TARGET, SINCE_CHANGE = range(4)

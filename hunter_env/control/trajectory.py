@@ -1,6 +1,6 @@
 """Foot trajectory of the paper: the ellipse, its rotation, and the centre-point movement.
 
-Every function is pure, compiled (``control/jit.py``), and works on floats (the control step,
+Every function is pure, compiled (``compiled/jit.py``), and works on floats (the control step,
 per leg) or numpy arrays (tests, plots).
 Coordinates are the paper's trajectory frame: x forward, z up (toward the body), origin at the
 ellipse's nominal centre, which sits ``initial_position`` below the hip.
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import math
 
-from hunter_env.control import fastmath as fm
-from hunter_env.control.jit import jit
+from hunter_env.compiled import fastmath as fm
+from hunter_env.compiled.jit import jit
 
 TWO_PI = 2.0 * math.pi
 

@@ -256,7 +256,7 @@ def test_replay_reproduces_the_best_fitness_and_plots(smoke_run, tmp_path):
     assert f"S_t = {best['fitness']:.6g} (ok)" in proc.stdout
     assert "identical" in proc.stdout
     from hunter_env.control.gait import GaitParams
-    from hunter_env.simulation import DEFAULT_CONTROL_DT
+    from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 
     per_cycle = round(GaitParams().period_s / DEFAULT_CONTROL_DT)  # one env step = one cycle
     assert f"3 env steps, {3 * per_cycle} control steps" in proc.stdout
@@ -306,7 +306,7 @@ def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
 
     frames = imageio.mimread(video)
     from hunter_env.control.gait import GaitParams
-    from hunter_env.simulation import DEFAULT_CONTROL_DT
+    from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 
     control_steps = 2 * round(GaitParams().period_s / DEFAULT_CONTROL_DT)  # 2 gait cycles
     every = round(1.0 / (2 * DEFAULT_CONTROL_DT))  # a frame every 0.5 s of simulated time

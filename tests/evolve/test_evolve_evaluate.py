@@ -176,7 +176,7 @@ def test_real_env_tiny_held_out_test(real_run, capsys):
 
 @requires_real_env
 def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(real_run):
-    from hunter_env.actions import default_action  # the real env's
+    from hunter_env.interface.actions import default_action  # the real env's
 
     run_dir = real_run
     args = argparse.Namespace(

@@ -33,8 +33,8 @@ from evolve.ga import progress
 from evolve.ga.checkpoint import list_checkpoints
 from evolve.ga.progress import Meter
 from evolve.records import streams
-from hunter_env.actions import default_action
-from hunter_env.display import viewer_unavailable
+from hunter_env.interface.actions import default_action
+from hunter_env.interface.display import viewer_unavailable
 from hunter_env.names import ACTION_NAMES
 
 

@@ -10,7 +10,7 @@ import pytest
 from evolve.paper import convergence as cv
 from evolve.paper.jobs import Settings
 from hunter_env.clock import is_whole
-from hunter_env.simulation import DEFAULT_CONTROL_DT
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 
 
 def test_every_setting_once_and_every_physics_step_divides_its_control_period():

@@ -22,8 +22,8 @@ from evolve.evaluation.scenarios import HELD_OUT_SEEDS, TUNING_SEEDS
 from evolve.paper import weights_grid as wg
 from evolve.paper import weights_sweep as ws
 from hunter_env.names import ACTION_NAMES
-from hunter_env.score import Measured, ScoreParams, fall_score
-from hunter_env.task import FALL_ANGLE_DEG
+from hunter_env.task.score import Measured, ScoreParams, fall_score
+from hunter_env.task.trot import FALL_ANGLE_DEG
 
 
 # -- Spearman ------------------------------------------------------------------------------------

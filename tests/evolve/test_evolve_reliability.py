@@ -49,7 +49,7 @@ from evolve.ga.outputs import write_run_files
 from evolve.ga.run_dir import run_lock
 from evolve.ga.toolbox import TIMING_COLUMNS
 from evolve.records.atomicio import atomic_write, new_file_mode, write_json
-from hunter_env.actions import default_action
+from hunter_env.interface.actions import default_action
 from hunter_env.names import ACTION_HIGH, ACTION_LOW
 
 HAVE_DASK = importlib.util.find_spec("distributed") is not None

@@ -12,7 +12,7 @@ from evolve.evaluation.fitness import run_episode
 from evolve.ga import run
 from hunter_env.env import default_action
 from hunter_env.names import ACTION_NAMES
-from hunter_env.simulation import DEFAULT_CONTROL_DT
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 
 pytestmark = pytest.mark.slow
 

@@ -417,7 +417,9 @@ def stratified(k: int, seed: int = 1, **evaluation):
 
 @requires_real_env
 def test_the_draw_function_is_what_a_real_reset_draws():
-    from hunter_env.randomization import randomization_draw  # the env: only where it imports
+    from hunter_env.interface.randomization import (
+        randomization_draw,  # the env: only where it imports
+    )
 
     dr = {k: v for k, v in RANDOMIZE.items() if k != "reset_noise_scale"}
     for course in ("slope1", "slope2"):
@@ -439,7 +441,7 @@ def test_the_draw_function_is_what_a_real_reset_draws():
 
 @requires_real_env
 def test_stratified_scenarios_cover_the_first_slope_angle_and_the_friction():
-    from hunter_env.randomization import randomization_draw
+    from hunter_env.interface.randomization import randomization_draw
 
     dr = {k: v for k, v in RANDOMIZE.items() if k != "reset_noise_scale"}
     for k in (4, 8):

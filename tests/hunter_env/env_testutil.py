@@ -5,7 +5,7 @@ import numpy as np
 
 import hunter_env  # noqa: F401 - registers the ids
 from hunter_env.names import ACTION_HIGH, ACTION_LOW, MEASURED_KEYS, SCORE_KEYS
-from hunter_env.sensors import forces_along
+from hunter_env.sim.sensors import forces_along
 
 IDS = {"HunterSlope-v0": "slope1", "HunterCourse-v0": "slope2", "HunterFlat-v0": "flat"}
 #: the info keys of a reset, and of a step
@@ -61,7 +61,7 @@ def random_actions(n, seed):
 def foot_forces_body(sensors, data) -> np.ndarray:
     """The feet's contact forces (4, 3) in the trunk frame (N): column k is the world force
     dotted with column k of the trunk's rotation, by the read-out's own compiled
-    :func:`~hunter_env.sensors.forces_along`."""
+    :func:`~hunter_env.sim.sensors.forces_along`."""
     out = np.zeros((3, 4))
     for axis in range(3):
         forces_along(data.cfrc_ext, sensors.foot_bodies, data.xmat, sensors.trunk, axis, out[axis])

@@ -30,8 +30,8 @@ from gymnasium.utils.env_checker import check_env
 
 import hunter_env
 from hunter_env import names
-from hunter_env.actions import default_action, paper_action
 from hunter_env.env import HunterEnv
+from hunter_env.interface.actions import default_action, paper_action
 from hunter_env.names import (
     ACTION_HIGH,
     ACTION_LOW,

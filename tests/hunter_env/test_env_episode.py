@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from env_testutil import INFO_KEYS, RESET_INFO_KEYS, bits, foot_friction, make, run
 
-from hunter_env.actions import default_action
 from hunter_env.env import HunterEnv
+from hunter_env.interface.actions import default_action
 from hunter_env.names import ACTION_HIGH, ACTION_LOW, ACTION_NAMES, SCORE_KEYS, STAGES
 
 
@@ -67,7 +67,7 @@ def test_forced_fall_terminates():
     assert (term, trunc) == (True, False)
     assert (info["fell"], info["sim_unstable"], info["is_success"]) == (True, False, False)
     assert math.isfinite(reward) and info["max_roll_deg"] > 50.0
-    # read at the fall: P = R = 50, Y = 180 deg, S_vmin = S_vmax = 0 (hunter_env/score.py)
+    # read at the fall: P = R = 50, Y = 180 deg, S_vmin = S_vmax = 0 (hunter_env/task/score.py)
     assert (info["P"], info["R"], info["Y"], info["S_vmin"], info["S_vmax"]) == (50, 50, 180, 0, 0)
     assert info["S_t"] == reward == 100.0 / 281.0  # the first step: its reward is S_t
     # it stopped at the fall, well inside the gait cycle

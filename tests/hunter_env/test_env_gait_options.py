@@ -13,12 +13,12 @@ import pytest
 from env_testutil import bits, make, random_actions
 
 from hunter_env import names
-from hunter_env.actions import default_action
 from hunter_env.clock import whole_period
 from hunter_env.control.gait import GaitParams
 from hunter_env.env import HunterEnv
+from hunter_env.interface.actions import default_action
 from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
-from hunter_env.simulation import DEFAULT_CONTROL_DT
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 
 ROBUST = {"period_s": 0.64, "gamma": 3.5, "beta": 9.0}
 DR = dict(reset_noise_scale=0.02, friction_range=(0.5, 0.9), slope_jitter_deg=2.0)

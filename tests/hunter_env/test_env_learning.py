@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 from env_testutil import bits, run
 
-from hunter_env.actions import (
+from hunter_env.interface.actions import (
     default_action,
     from_normalized,
     normalized_action_space,
     paper_action,
     to_normalized,
 )
-from hunter_env.arguments import course_episode_steps
-from hunter_env.learning import CycleStats, cycle_observation_bounds, goal_distance
+from hunter_env.interface.arguments import course_episode_steps
+from hunter_env.interface.learning import CycleStats, cycle_observation_bounds, goal_distance
+from hunter_env.interface.rewards import RewardParams, progress_terms, total_reward
 from hunter_env.names import (
     ACTION_HIGH,
     ACTION_LOW,
@@ -26,9 +27,8 @@ from hunter_env.names import (
     REWARD_TERMS,
     STAGES,
 )
-from hunter_env.rewards import RewardParams, progress_terms, total_reward
-from hunter_env.score import ScoreParams
-from hunter_env.terrain import Course
+from hunter_env.task.score import ScoreParams
+from hunter_env.world.terrain import Course
 
 LEARNING = {"observation_mode": "cycle", "action_mode": "normalized", "reward_mode": "progress"}
 IDX = {name: i for i, name in enumerate(CYCLE_OBSERVATION_NAMES)}

@@ -6,9 +6,9 @@ import re
 
 import pytest
 
-from hunter_env.actions import default_action, paper_action
 from hunter_env.control.gait import GaitParams
 from hunter_env.env import HunterEnv
+from hunter_env.interface.actions import default_action, paper_action
 from hunter_env.names import (
     ACTION_HIGH,
     ACTION_LOW,

@@ -14,8 +14,8 @@ import pytest
 from env_testutil import make
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
-import hunter_env.render
-from hunter_env.actions import default_action
+import hunter_env.interface.render
+from hunter_env.interface.actions import default_action
 
 
 # -- rendering ------------------------------------------------------------------------------------
@@ -101,14 +101,16 @@ class FakeViewer:
 def test_human_mode_syncs_a_viewer_paced_to_real_time(monkeypatch):
     import mujoco.viewer
 
-    monkeypatch.setattr(hunter_env.render, "viewer_unavailable", lambda: None)  # a display
+    monkeypatch.setattr(
+        hunter_env.interface.render, "viewer_unavailable", lambda: None
+    )  # a display
     viewers, sleeps = [], []
     monkeypatch.setattr(
         mujoco.viewer,
         "launch_passive",
         lambda m, d: viewers.append(FakeViewer(m, d)) or viewers[-1],
     )
-    monkeypatch.setattr(hunter_env.render.time, "sleep", sleeps.append)
+    monkeypatch.setattr(hunter_env.interface.render.time, "sleep", sleeps.append)
     env = make("HunterFlat-v0", render_mode="human")
     assert viewers == []  # no window until the first reset
     env.reset(seed=0)
@@ -145,7 +147,7 @@ def display_opens(environ) -> None:
     ],
 )
 def test_viewer_unavailable(environ, platform, expected):
-    reason = hunter_env.render.viewer_unavailable(environ, platform, probe=display_opens)
+    reason = hunter_env.interface.render.viewer_unavailable(environ, platform, probe=display_opens)
     assert reason == expected if expected is None else reason.startswith(expected)
 
 
@@ -153,7 +155,7 @@ HEADLESS_SCRIPT = """
 import gymnasium as gym
 import hunter_env
 from gymnasium.utils.env_checker import check_env
-from hunter_env.render import NoDisplayError
+from hunter_env.interface.render import NoDisplayError
 
 try:
     gym.make("HunterFlat-v0", render_mode="human")

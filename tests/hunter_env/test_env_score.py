@@ -6,10 +6,10 @@ import gymnasium as gym
 import pytest
 from env_testutil import run
 
-from hunter_env.actions import default_action, paper_action
+from hunter_env.interface.actions import default_action, paper_action
 from hunter_env.names import MEASURED_KEYS, SCORE_KEYS
-from hunter_env.score import ScoreParams, fall_score
-from hunter_env.task import FALL_ANGLE_DEG
+from hunter_env.task.score import ScoreParams, fall_score
+from hunter_env.task.trot import FALL_ANGLE_DEG
 
 pytestmark = pytest.mark.slow  # whole episodes, about 4 s in all
 

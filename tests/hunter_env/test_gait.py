@@ -16,8 +16,8 @@ from hunter_env.control.gait import (
 )
 from hunter_env.control.impedance import AdmittanceFilter, critical_damping
 from hunter_env.control.kinematics import LEG_SIDE, LegGeometry, leg_fk, leg_ik
-from hunter_env.model import ROBOT_XML
 from hunter_env.names import STAGES
+from hunter_env.world.model import ROBOT_XML
 
 DT = 0.01
 GEOM = LegGeometry()

@@ -14,30 +14,32 @@ import numpy as np
 import pytest
 from numba.core.runtime import _nrt_python, rtsys
 
-from hunter_env.control import jit
+from hunter_env import loop
+from hunter_env.compiled import jit
 from hunter_env.control import kernel as kn
 from hunter_env.control.gait import GaitParams
-from hunter_env.sensors import trunk_readout
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import TrotTask
+from hunter_env.sim.sensors import trunk_readout
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.trot import TrotTask
 
 PACKAGE = Path(jit.__file__).resolve().parents[1]
 
 # a short noisy trot on slope 2 with a non-default gait, ending in JSON on stdout
 EPISODE = """
 import json, numpy as np
+from hunter_env import loop
 from hunter_env.control.gait import GaitParams
-from hunter_env.control.jit import jit_disabled
-from hunter_env.sensors import trunk_readout
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import TrotTask
+from hunter_env.compiled.jit import jit_disabled
+from hunter_env.sim.sensors import trunk_readout
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.trot import TrotTask
 sim = HunterSim(SimConfig(course="slope2"), GaitParams(foot_height_m=0.05, mass_kg=12.0))
 task = TrotTask()
-sim.add_listener(task)  # the only listener: the steps run in the episode loop (task.py)
+sim.add_listener(task)  # the only listener: the steps run in the episode loop (loop.py)
 task.initialize_episode(sim, np.random.default_rng(7), 0.02)
 for gait in (GaitParams(foot_height_m=0.05, mass_kg=12.0), GaitParams(stride_m=0.07)):
     sim.set_params(gait)
-    sim.run(150, task)
+    loop.run(sim, 150, task)
 st = sim.controller.state
 print(json.dumps({"jit_disabled": jit_disabled(), "score": task.breakdown(),
     "time": sim.data.time, "qpos": sim.data.qpos.tolist(),
@@ -70,7 +72,7 @@ def test_the_control_step_allocates_nothing_and_compiles_once():
     task = TrotTask()
     sim.add_listener(task)
     task.initialize_episode(sim)
-    sim.run(300, task)
+    loop.run(sim, 300, task)
     signatures = (len(kn.control_step.signatures), len(trunk_readout.signatures))
     c = sim.controller
     args = (c._prm, c._state, c._report, 0.01, -0.02, 0.03, np.full(4, 60.0), np.zeros(12))
@@ -85,7 +87,7 @@ def test_the_control_step_allocates_nothing_and_compiles_once():
     # argument passing aside (counted once for the loop), 500 steps allocate nothing
     assert after.alloc - before.alloc <= len(args)
     sim.set_params(GaitParams(stride_m=0.07))  # a new gait: re-packed, not re-compiled
-    sim.run(100, task)
+    loop.run(sim, 100, task)
     assert (len(kn.control_step.signatures), len(trunk_readout.signatures)) == signatures
 
 
@@ -131,7 +133,8 @@ def test_the_packed_parameters_are_the_gaits():
 
 # -- the cache ------------------------------------------------------------------------------------
 CACHE_PROBE = """
-from hunter_env.control import jit, trajectory as tr
+from hunter_env.compiled import jit
+from hunter_env.control import trajectory as tr
 assert tr.center_shift_x(0.134, 4.0) == 0.0335
 print(jit.CACHE_DIR)
 """

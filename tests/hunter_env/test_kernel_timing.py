@@ -1,4 +1,4 @@
-"""hunter_env.timing: the recorded episode replays open loop to the same final state, and the
+"""hunter_env.tools.timing: the recorded episode replays open loop to the same final state, and the
 control-step split times every step of it."""
 
 from dataclasses import replace
@@ -6,9 +6,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hunter_env import timing
-from hunter_env.actions import paper_action
-from hunter_env.simulation import SimConfig
+from hunter_env.interface.actions import paper_action
+from hunter_env.sim.simulation import SimConfig
+from hunter_env.tools import timing
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,8 @@ import pytest
 
 from hunter_env.control.gait import GaitParams
 from hunter_env.control.kinematics import LEG_SIDE, LegGeometry, leg_fk, leg_ik
-from hunter_env.model import ROBOT_XML
 from hunter_env.names import LEGS
+from hunter_env.world.model import ROBOT_XML
 
 GEOM = LegGeometry()
 

@@ -1,6 +1,6 @@
-"""The compiled episode loop (hunter_env/task.py ``run_episode_steps``): the same episode as the
-Python loop, bit for bit, for every way an episode ends; the Python loop wherever the compiled one
-cannot serve (other listeners, no C step)."""
+"""The compiled episode loop (hunter_env/loop.py ``run_episode_steps``): the same episode as
+the Python loop, bit for bit, for every way an episode ends; the Python loop wherever the compiled
+one cannot serve (other listeners, no C step)."""
 
 import math
 import sys
@@ -10,11 +10,11 @@ import time
 import numpy as np
 import pytest
 
-from hunter_env import native
-from hunter_env import task as task_module
+from hunter_env import loop
+from hunter_env.compiled import native
 from hunter_env.control.gait import GaitParams
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import FELL, REACHED_END, UNSTABLE, TrotTask
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.trot import FELL, REACHED_END, UNSTABLE, TrotTask
 
 pytestmark = pytest.mark.skipif(
     native.MJ_STEP is None and not sys.platform.startswith("linux"),
@@ -41,7 +41,7 @@ def episode(compiled: bool, course="slope2", start_x=None, steps=400, poke=None,
         sim.set_params(gait)
         if poke is not None and k == chunks - 1:
             poke(sim)
-        events.append(sim.run(steps, task))
+        events.append(loop.run(sim, steps, task))
         if events[-1] is not None:
             break
     d, st = sim.data, sim.controller
@@ -108,13 +108,13 @@ def test_another_listener_runs_the_steps_in_python_with_the_same_result():
     sim.add_listener(task)
     sim.add_listener(clock)
     task.initialize_episode(sim, np.random.default_rng(5), 0.02)
-    sim.run(250, task)
+    loop.run(sim, 250, task)
     assert len(clock.times) == 250  # the listener saw every step: the Python loop ran
     alone = HunterSim(SimConfig(course="slope1"))
     other = TrotTask()
     alone.add_listener(other)
     other.initialize_episode(alone, np.random.default_rng(5), 0.02)
-    alone.run(250, other)
+    loop.run(alone, 250, other)
     assert alone.data.qpos.tobytes() == sim.data.qpos.tobytes()
     assert other.breakdown() == task.breakdown()
 
@@ -122,7 +122,7 @@ def test_another_listener_runs_the_steps_in_python_with_the_same_result():
 def test_a_loop_clock_that_is_not_mujocos_is_refused(monkeypatch):
     # the loop counts data.time itself (timestep per mj_step) to feed the tracker; should a
     # MuJoCo release advance it otherwise, the run must stop rather than score on a wrong clock
-    real = task_module.run_episode_steps
+    real = loop.run_episode_steps
 
     def drifting(*args):
         steps, code, t_s = real(*args)
@@ -132,10 +132,10 @@ def test_a_loop_clock_that_is_not_mujocos_is_refused(monkeypatch):
     task = TrotTask()
     sim.add_listener(task)
     task.initialize_episode(sim)
-    assert sim.run(10, task) is None and sim.data.time == pytest.approx(0.04)
-    monkeypatch.setattr(task_module, "run_episode_steps", drifting)
+    assert loop.run(sim, 10, task) is None and sim.data.time == pytest.approx(0.04)
+    monkeypatch.setattr(loop, "run_episode_steps", drifting)
     with pytest.raises(RuntimeError, match="counted time .* MuJoCo 0.08"):
-        sim.run(10, task)
+        loop.run(sim, 10, task)
 
 
 def test_the_loop_allocates_nothing_per_step():
@@ -145,13 +145,13 @@ def test_the_loop_allocates_nothing_per_step():
     task = TrotTask()
     sim.add_listener(task)
     task.initialize_episode(sim)
-    sim.run(5, task)  # compiled (or loaded) before counting
+    loop.run(sim, 5, task)  # compiled (or loaded) before counting
 
     def allocations(steps):
         _nrt_python.memsys_enable_stats()
         try:
             before = rtsys.get_allocation_stats().alloc
-            assert sim.run(steps, task) is None
+            assert loop.run(sim, steps, task) is None
             return rtsys.get_allocation_stats().alloc - before
         finally:
             _nrt_python.memsys_disable_stats()
@@ -178,8 +178,8 @@ def test_a_subclass_that_overrides_the_sample_gets_every_step_in_python():
             super().on_control_step(sim)
 
     sim, task = attached(task=Counting())
-    assert not task.runs_compiled and TrotTask().runs_compiled
-    sim.run(100, task)
+    assert not loop.compiles(task) and loop.compiles(TrotTask())
+    loop.run(sim, 100, task)
     assert task.samples == 100
 
 
@@ -188,16 +188,16 @@ def test_no_steps_and_fractional_steps_behave_as_in_python():
         sim, task = attached()
         sim.compiled_loop = compiled
         task.last_event = FELL  # what a finished episode leaves
-        assert sim.run(0, task) is None and task.last_event == FELL
+        assert loop.run(sim, 0, task) is None and task.last_event == FELL
         with pytest.raises(TypeError):
-            sim.run(2.7, task)
+            loop.run(sim, 2.7, task)
 
 
 def test_the_loop_lets_other_threads_run():
     # one call runs a whole env step: holding the GIL through it would stall the process's
     # other threads (Dask's, a progress meter) for as long
     sim, task = attached()
-    sim.run(5, task)  # compiled (or loaded) first: numba's compiler lets threads run
+    loop.run(sim, 5, task)  # compiled (or loaded) first: numba's compiler lets threads run
     ticks, stop = [], threading.Event()
 
     def ticker():
@@ -210,7 +210,7 @@ def test_the_loop_lets_other_threads_run():
     try:
         time.sleep(0.01)
         start = time.perf_counter()
-        sim.run(3000, task)
+        loop.run(sim, 3000, task)
         end = time.perf_counter()
     finally:
         stop.set()
@@ -247,13 +247,13 @@ def learning_episode(compiled: bool, monkeypatch=None):
 
 def test_the_learning_modes_cycle_summary_rides_in_the_loop_bit_for_bit(monkeypatch):
     calls = []
-    real = TrotTask.run
+    real = loop.run_compiled
 
-    def counted(self, sim, n, summary=None):
-        calls.append(summary is not None)
-        return real(self, sim, n, summary)
+    def counted(sim, task, n, summary):
+        calls.append(summary is not loop.NO_SUMMARY)
+        return real(sim, task, n, summary)
 
-    monkeypatch.setattr(TrotTask, "run", counted)
+    monkeypatch.setattr(loop, "run_compiled", counted)
     compiled = learning_episode(True)
     assert calls and all(calls)  # every env step in the loop, the summary with it
     calls.clear()

@@ -7,9 +7,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from hunter_env.model import DEFAULT_TIMESTEP, ROBOT_XML, ContactParams, build_model
 from hunter_env.names import LEGS
-from hunter_env.sensors import HunterSensors
+from hunter_env.sim.sensors import HunterSensors
+from hunter_env.world.model import DEFAULT_TIMESTEP, ROBOT_XML, ContactParams, build_model
 
 
 def gid(model, name):

@@ -12,7 +12,7 @@ import pytest
 import hunter_env  # noqa: F401  (registers the ids)
 from hunter_env.env import default_action
 from hunter_env.names import MEASURED_KEYS, SCORE_KEYS
-from hunter_env.score import (
+from hunter_env.task.score import (
     FALL_YAW_DEG,
     SCORE_READINGS,
     Measured,
@@ -27,7 +27,7 @@ from hunter_env.score import (
     stability_score,
     total_score,
 )
-from hunter_env.task import FALL_ANGLE_DEG
+from hunter_env.task.trot import FALL_ANGLE_DEG
 
 #: the hand cases below use these gains (the defaults before the weight study; the formulas do
 #: not depend on which gains are the defaults)
@@ -165,7 +165,7 @@ def test_a_fall_is_read_at_the_fall_limit_under_monotone_and_as_measured_under_p
 
 
 def test_no_reading_that_did_not_fall_scores_below_a_fall():
-    """The proof in hunter_env/score.py, on random readings of episodes that did not fall
+    """The proof in hunter_env/task/score.py, on random readings of episodes that did not fall
     (P, R in [0, 50], Y in [0, 180], any V1, V2 >= 0) and random weights, edges included."""
     rng = np.random.default_rng(1)
     for trial in range(200):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from env_testutil import foot_forces_body
 
-from hunter_env.model import build_model
-from hunter_env.sensors import CONTACT_THRESHOLD_N, HunterSensors, quat_to_rpy
-from hunter_env.simulation import HunterSim, SimConfig
+from hunter_env.sim.sensors import CONTACT_THRESHOLD_N, HunterSensors, quat_to_rpy
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.world.model import build_model
 
 
 def contact_forces_by_loop(model, data, geoms):

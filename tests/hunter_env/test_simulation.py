@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 from env_testutil import foot_normal_forces
 
-from hunter_env.model import DEFAULT_TIMESTEP, build_model
-from hunter_env.sensors import HunterSensors
-from hunter_env.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task import START_X, TrotTask
+from hunter_env import loop
+from hunter_env.sim.sensors import HunterSensors
+from hunter_env.sim.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
+from hunter_env.task.trot import START_X, TrotTask
+from hunter_env.world.model import DEFAULT_TIMESTEP, build_model
 
 
 def stand(seconds=5.0, course="flat"):
@@ -173,7 +174,7 @@ class Counter:
 
 def trot(sim, steps=150):
     TrotTask().initialize_episode(sim, np.random.default_rng(3), 0.02)
-    sim.run(steps)
+    loop.run(sim, steps)
     return sim.data.qpos.tobytes(), sim.data.qvel.tobytes(), sim.rpy(), sim.foot_force_n
 
 
@@ -185,13 +186,13 @@ def test_listeners_are_called_per_physics_and_per_control_step():
     assert sim.listeners == (both, control_only)
     with pytest.raises(ValueError, match="already"):
         sim.add_listener(both)
-    sim.run(7)
+    loop.run(sim, 7)
     assert sim.nsub == 5 and len(both.physics) == 7 * 5 and len(both.control) == 7
     np.testing.assert_allclose(both.physics, 0.002 * np.arange(1, 36), atol=1e-12)
     np.testing.assert_allclose(both.control, 0.01 * np.arange(1, 8), atol=1e-12)
     assert control_only.control == both.control and control_only.physics == []
     sim.remove_listener(both)
-    sim.run(2)
+    loop.run(sim, 2)
     assert len(both.control) == 7 and len(control_only.control) == 9
     with pytest.raises(ValueError, match="not a listener"):
         sim.remove_listener(both)

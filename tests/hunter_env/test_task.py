@@ -7,11 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from hunter_env import loop
 from hunter_env.control.gait import GaitParams
 from hunter_env.names import FITNESS_KEYS, MEASURED_KEYS, SCORE_KEYS
-from hunter_env.score import ScoreParams, fall_score
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import (
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.score import ScoreParams, fall_score
+from hunter_env.task.trot import (
     FALL_ANGLE_DEG,
     FALL_ANGLE_RAD,
     FALL_HEIGHT_M,
@@ -21,7 +22,7 @@ from hunter_env.task import (
     UNSTABLE,
     TrotTask,
 )
-from hunter_env.terrain import Course
+from hunter_env.world.terrain import Course
 
 
 @pytest.fixture(scope="module")
@@ -130,13 +131,13 @@ def test_run_stops_at_the_tasks_first_event():
     sim = HunterSim(SimConfig(course="flat"))
     task = TrotTask()
     with pytest.raises(ValueError, match="add_listener"):
-        sim.run(5, task)  # a task that does not listen would never see an event
+        loop.run(sim, 5, task)  # a task that does not listen would never see an event
     sim.add_listener(task)
     task.initialize_episode(sim)
     dt = sim.config.control_dt
-    assert sim.run(10, task) is None and sim.time == pytest.approx(10 * dt)
+    assert loop.run(sim, 10, task) is None and sim.time == pytest.approx(10 * dt)
     sim.data.qpos[3:7] = [math.cos(math.radians(40)), math.sin(math.radians(40)), 0.0, 0.0]
-    assert sim.run(100, task) == FELL
+    assert loop.run(sim, 100, task) == FELL
     assert sim.time == pytest.approx(11 * dt)  # the first control step after the tilt
     assert task.last_event == FELL and task.has_fallen
     score = task.breakdown()  # read at the fall (monotone), the real roll beside it

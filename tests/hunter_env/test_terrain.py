@@ -7,8 +7,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from hunter_env.model import build_model
-from hunter_env.terrain import (
+from hunter_env.world.model import build_model
+from hunter_env.world.terrain import (
     COURSES,
     GOAL_ONTO_FINAL_M,
     LEAD_IN_M,

@@ -1,17 +1,16 @@
 """The closed loop: MuJoCo physics, HUNTER's sensors and the trot controller at its own rate.
 
 Physics + sensors + controller only; what the robot is asked to do (start, goal, falls, the
-score) is the task, :class:`hunter_env.task.TrotTask`, which starts each episode through
+score) is the task, :class:`hunter_env.task.trot.TrotTask`, which starts each episode through
 :meth:`HunterSim.reset_context` (the simulation never imports it). One
 :meth:`HunterSim.control_step` runs the controller on the last sensor read-out
 (:meth:`~HunterSim.act`), advances the physics by ``control_dt / physics_dt`` MuJoCo steps
-(:meth:`~HunterSim.advance`) and reads the sensors again (:meth:`~HunterSim.sense`);
-:meth:`HunterSim.run` is the one stepping loop (the env, the demo, the recordings and the paper
-studies all use it). The controller step and the read-out are compiled
-(``hunter_env/control/kernel.py``, :func:`hunter_env.sensors.trunk_readout`); when the task is
-the only listener, :meth:`HunterSim.run` hands the steps to the task's compiled episode loop
-(:meth:`hunter_env.task.TrotTask.run`: controller, MuJoCo's C step, read-out and the task's
-sample in one call), bit for bit the same steps without a Python call per control step.
+(:meth:`~HunterSim.advance`) and reads the sensors again (:meth:`~HunterSim.sense`). The
+controller step and the read-out are compiled (``hunter_env/control/kernel.py``,
+:func:`hunter_env.sim.sensors.trunk_readout`). Stepping a whole episode, one control step after
+another until the task's event, is the episode loop's (:mod:`hunter_env.loop`, a tier above
+this one): it runs the same steps in one compiled call, on the arrays :meth:`HunterSim.loop_arrays`
+names, or through :meth:`HunterSim.control_step` in Python.
 
 Listeners (``sim.add_listener(obj)``) observe the loop: ``obj.on_control_step(sim)`` after every
 control step, ``obj.on_physics_step(sim)`` after every physics step. Both are optional; while no
@@ -23,22 +22,50 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
 from hunter_env import _validate as check
-from hunter_env import clock, native
+from hunter_env import clock
+from hunter_env.compiled import native
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
-from hunter_env.model import DEFAULT_TIMESTEP, ContactParams, build_model
-from hunter_env.sensors import HunterSensors, trunk_readout
-from hunter_env.terrain import Course
+from hunter_env.control.kernel import KernelArrays
+from hunter_env.sim.sensors import HunterSensors, ReadoutArrays, trunk_readout
+from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams, build_model
+from hunter_env.world.terrain import Course
 
 #: default control period (s): the controller runs at 250 Hz, the physics at 500 Hz (a rate real
 #: legged robots run their leg loops at; the outcome converges from 1 to 10 ms:
 #: hunter_env/assets/README.md "Timesteps")
 DEFAULT_CONTROL_DT = 0.004
+
+
+class Physics(NamedTuple):
+    """What compiled code needs to step a simulation's physics itself (MuJoCo's C ``mj_step``,
+    :mod:`hunter_env.compiled.native`)."""
+
+    #: the addresses of the bindings' ``mjModel*`` and ``mjData*``
+    model: int
+    data: int
+    #: physics steps per control step, and the physics timestep (s)
+    nsub: int
+    timestep: float
+
+
+class SimArrays(NamedTuple):
+    """The simulation's arrays a compiled loop steps (:meth:`HunterSim.loop_arrays`)."""
+
+    #: the controller's parameters, state and report
+    controller: KernelArrays
+    #: MjData's ``ctrl``: the joint targets the controller writes
+    ctrl: np.ndarray
+    #: the read-out (:func:`hunter_env.sim.sensors.read_trunk`)
+    readout: ReadoutArrays
+    #: MjData's warning counters, and its ``qpos``
+    warnings: np.ndarray
+    qpos: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -133,8 +160,9 @@ class HunterSim:
     def reset_context(self) -> Iterator[mujoco.MjData]:
         """Start an episode (dm_control's ``Physics.reset_context``): the state is set to the
         model's home keyframe (trunk at world x 0, soles on z = 0), the ``with`` body may move it
-        (a task places the robot at its start, :meth:`hunter_env.task.TrotTask.initialize_episode`),
-        then MuJoCo's forward pass, a fresh controller, the heading of yaw 0 and a read-out."""
+        (a task places the robot at its start,
+        :meth:`hunter_env.task.trot.TrotTask.initialize_episode`), then MuJoCo's forward pass, a
+        fresh controller, the heading of yaw 0 and a read-out."""
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home"))
         yield d
@@ -169,7 +197,8 @@ class HunterSim:
 
     def sense(self) -> None:
         """The read-out the controller gets at the next control step (and observers now): body
-        angles and foot forces, one compiled call (:func:`~hunter_env.sensors.trunk_readout`)."""
+        angles and foot forces, one compiled call
+        (:func:`~hunter_env.sim.sensors.trunk_readout`)."""
         trunk_readout(
             self._quat,
             self.yaw0,
@@ -188,7 +217,7 @@ class HunterSim:
     @property
     def foot_force_n(self) -> list[float]:
         """The four feet's contact force along the trunk z axis (N) after the last control step,
-        as the controller gets it at the next (:func:`~hunter_env.sensors.trunk_readout`)."""
+        as the controller gets it at the next (:func:`~hunter_env.sim.sensors.trunk_readout`)."""
         return self._force.tolist()
 
     @property
@@ -256,66 +285,31 @@ class HunterSim:
         if self._warnings.tobytes() != self._no_warnings:  # any counter above zero
             self.unstable = True
 
-    def run(self, control_steps: int, task: Any = None) -> str | None:
-        """Up to ``control_steps`` control steps, stopping at the first event of ``task`` (a
-        listener of this sim with a ``last_event``, e.g. a TrotTask); returns that event, or None
-        when the steps ran out (or without a task).
-
-        When ``task`` says it runs compiled (``task.runs_compiled`` and ``task.run(sim, n,
-        summary)``, as :class:`hunter_env.task.TrotTask`, not a subclass that overrides its
-        sample) and its only company is at most one cycle summary the loop fills itself (a
-        listener with ``loop_summary(sim)``, :class:`hunter_env.learning.CycleStats`), the steps
-        run there in one call, bit for bit the same; otherwise (other listeners, or
-        :attr:`compiled_loop` False) one by one in Python."""
-        step = self.control_step
-        if task is None:
-            for _ in range(control_steps):
-                step()
-            return None
-        if not any(x is task for x in self._listeners):
-            raise ValueError(
-                "the task is not a listener of this simulation: sim.add_listener(task) first"
-            )
-        others = [x for x in self._listeners if x is not task]
-        if (
-            self.compiled_loop
-            and getattr(task, "runs_compiled", False)
-            and len(others) <= 1
-            and all(
-                hasattr(x, "loop_summary") and not hasattr(x, "on_physics_step") for x in others
-            )
-        ):
-            summary = others[0].loop_summary(self) if others else None
-            return task.run(self, control_steps, summary)
-        for _ in range(control_steps):
-            step()
-            event = task.last_event
-            if event is not None:
-                return event
-        return None
-
-    #: run the steps of :meth:`run` in the task's compiled loop where it has one (False: always
-    #: in Python, e.g. to compare the two); off where MuJoCo's C step is not found
+    #: whether a loop may run this simulation's steps compiled (:mod:`hunter_env.loop`; False:
+    #: always in Python, e.g. to compare the two); off where MuJoCo's C step is not found
     compiled_loop = native.MJ_STEP is not None
 
-    def loop_arrays(self) -> tuple[tuple, tuple]:
-        """What a compiled loop steps (:func:`hunter_env.task.run_episode_steps`): the
-        controller's (prm, state, report, ctrl) with this sim's control period packed, and the
-        read-out's (readout, quat, yaw0, cfrc_ext, feet, xmat, trunk, warnings, qpos)."""
-        prm, state, report = self.controller.compiled_arrays(self._control_dt)
+    def physics(self) -> Physics:
+        """What compiled code needs to step this simulation's physics (:class:`Physics`)."""
+        m, d = self.model, self.data
+        return Physics(m._address, d._address, self.nsub, m.opt.timestep)
+
+    def loop_arrays(self) -> SimArrays:
+        """What a compiled loop steps (:func:`hunter_env.loop.run_episode_steps`): the
+        controller's arrays with this sim's control period packed, ``ctrl``, the read-out's
+        arrays, the warning counters and ``qpos``."""
         s = self.sensors
-        sensed = (
+        readout = ReadoutArrays(
             self._readout,
             self._quat,
             float(self.yaw0),
             self._cfrc_ext,
-            s.foot_bodies,
             self._xmat,
+            s.foot_bodies,
             int(s.trunk),
-            self._warnings,
-            self._qpos,
         )
-        return (prm, state, report, self._ctrl), sensed
+        controller = self.controller.compiled_arrays(self._control_dt)
+        return SimArrays(controller, self._ctrl, readout, self._warnings, self._qpos)
 
     def after_loop(self) -> None:
         """After a compiled loop: the read-out it left and the instability flag, as

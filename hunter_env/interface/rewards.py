@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 from hunter_env import _validate as check
 from hunter_env.names import REWARD_TERMS
-from hunter_env.score import ScoreParams
+from hunter_env.task.score import ScoreParams
 
 ARG = "HunterEnv argument"
 

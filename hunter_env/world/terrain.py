@@ -2,7 +2,7 @@
 
 The surface is a 2-D profile z(x) in the world x-z plane, extruded along y. Segment i starts
 where segment i-1 ends, so the surface is continuous by construction; in MuJoCo each segment is
-one box whose top face is exactly that segment (``hunter_env.model`` builds them).
+one box whose top face is exactly that segment (``hunter_env.world.model`` builds them).
 
 Angles are in degrees at this user-facing edge (positive climbs in +x) and radians inside.
 A flat lead-in behind x = 0 and a flat run-off after the last segment keep a robot that walks
@@ -20,10 +20,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from hunter_env.control.jit import jit
+from hunter_env.compiled.jit import jit
 
 MAX_ANGLE_DEG = 40.0
 LEAD_IN_M = 1.0
@@ -70,6 +71,19 @@ def surface_distance(xb, sb, cos, x):
         return sb[-1] + (x - xb[-1])
     i = _segment_of(xb, x)
     return sb[i] + (x - xb[i]) / cos[i]
+
+
+class Profile(NamedTuple):
+    """A course's breakpoints as the compiled queries take them (:attr:`Course.profile`)."""
+
+    #: world x of the joins (m): segment i runs from breakpoint i to i + 1
+    x_breaks: np.ndarray
+    #: world z of the joins (m)
+    z_breaks: np.ndarray
+    #: distance along the surface from the course start to each join (m)
+    s_breaks: np.ndarray
+    #: each segment's cosine
+    cosines: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -136,6 +150,8 @@ class Course:
         self._angles = np.asarray([s.angle_rad for s in self.segments])
         #: each segment's cosine, for :func:`surface_distance` (libm's, as math.cos gives)
         self.cosines = np.array([math.cos(a) for a in self._angles.tolist()])
+        #: the arrays the compiled queries read
+        self.profile = Profile(self.x_breaks, self.z_breaks, self.s_breaks, self.cosines)
 
     @classmethod
     def from_spec(cls, course: str | Sequence | Course) -> Course:

@@ -6,7 +6,7 @@ docstring), float32 in a finite box (:func:`cycle_observation_bounds`; the obser
 to it). The summaries come from :class:`CycleStats`, a listener of the simulation's stepping loop
 that adds the body angles and gyro rates of every control step (attached only in the learning
 modes; the compiled episode loop fills its array itself, :meth:`CycleStats.loop_summary`). The
-score's running maxima are the task's tracker's own (``hunter_env/score.py``), read, not
+score's running maxima are the task's tracker's own (``hunter_env/task/score.py``), read, not
 recomputed.
 """
 
@@ -17,13 +17,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hunter_env.actions import to_normalized
+from hunter_env.interface.actions import to_normalized
 from hunter_env.names import ACTION_NAMES, CYCLE_OBSERVATION_NAMES, STAGES
-from hunter_env.sensors import SUMMARY_SIZE, summarize
+from hunter_env.sim.sensors import SUMMARY_SIZE, Summary, summarize
 
 if TYPE_CHECKING:
-    from hunter_env.simulation import HunterSim
-    from hunter_env.task import TrotTask
+    from hunter_env.sim.simulation import HunterSim
+    from hunter_env.task.trot import TrotTask
 
 #: the learning observation's dtype
 CYCLE_OBS_DTYPE = np.float32
@@ -41,7 +41,7 @@ GOAL_DISTANCE_BOUND_M = 20.0
 class CycleStats:
     """A listener summing and maximizing the body angles (rad) and gyro rates (rad/s) over the
     control steps since :meth:`start`: their means and maxima of the absolute value. Its sums
-    live in one array (:func:`hunter_env.sensors.summarize`'s), which the compiled episode loop
+    live in one array (:func:`hunter_env.sim.sensors.summarize`'s), which the compiled episode loop
     fills itself when this is the only listener beside the task (:meth:`loop_summary`)."""
 
     def __init__(self) -> None:
@@ -54,10 +54,10 @@ class CycleStats:
     def on_control_step(self, sim: HunterSim) -> None:
         summarize(self.summary, sim.readout, sim.sensors.angular_velocity(sim.data))
 
-    def loop_summary(self, sim: HunterSim) -> tuple[np.ndarray, np.ndarray]:
+    def loop_summary(self, sim: HunterSim) -> Summary:
         """What the compiled episode loop fills in place of :meth:`on_control_step`: the summary
         array and ``sim``'s gyro read-out (a view into its sensor data)."""
-        return self.summary, sim.sensors.angular_velocity(sim.data)
+        return Summary(self.summary, sim.sensors.angular_velocity(sim.data))
 
     def means(self) -> list[float]:
         """The mean of each signal over the summary's control steps (0 before the first)."""

@@ -3,7 +3,7 @@ side camera that tracks the trunk.
 
 The viewer is a listener of the simulation (``sim.add_listener(viewer)``): it syncs after control
 steps, about 60 times per simulated second, paced to real time. Where it cannot open a window
-(:func:`hunter_env.display.viewer_unavailable`: no display, headless GL, or a display that
+(:func:`hunter_env.interface.display.viewer_unavailable`: no display, headless GL, or a display that
 cannot be opened), :class:`HumanViewer` raises :class:`NoDisplayError` as the env is made,
 instead of the viewer ending the process ("could not initialize GLFW", exit 1).
 """
@@ -16,8 +16,8 @@ import time
 import mujoco
 import numpy as np
 
-from hunter_env.display import viewer_unavailable
-from hunter_env.simulation import HunterSim
+from hunter_env.interface.display import viewer_unavailable
+from hunter_env.sim.simulation import HunterSim
 
 
 def track_trunk(cam: mujoco.MjvCamera, sim: HunterSim) -> None:

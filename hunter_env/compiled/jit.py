@@ -47,19 +47,22 @@ def cache_dir() -> str:
 CACHE_DIR = cache_dir()
 
 
-def jit(function=None, *, nogil: bool = False):
+def jit(function=None, *, nogil: bool = False, inline: bool = False):
     """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (in memory if no cache
     directory can be written); the function itself under ``NUMBA_DISABLE_JIT=1``. ``nogil``:
     the compiled code releases the GIL while it runs (``@jit(nogil=True)``: the episode loop,
-    which runs a whole env step, so that the process's other threads keep running)."""
+    which runs a whole env step, so that the process's other threads keep running). ``inline``:
+    compiled callers get the function's body in place of a call (numba's ``inline="always"``:
+    the control step's parts, so that splitting the step into them costs nothing)."""
     if function is None:
-        return lambda f: jit(f, nogil=nogil)
+        return lambda f: jit(f, nogil=nogil, inline=inline)
+    options = {"nogil": nogil, "inline": "always" if inline else "never"}
     saved = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = CACHE_DIR  # read once, when the dispatcher picks its cache
     try:
-        return numba.njit(cache=True, nogil=nogil)(function)
+        return numba.njit(cache=True, **options)(function)
     except RuntimeError:  # numba found no writable cache directory at all
-        return numba.njit(nogil=nogil)(function)
+        return numba.njit(**options)(function)
     finally:
         numba.config.CACHE_DIR = saved
 

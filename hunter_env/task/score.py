@@ -42,12 +42,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from hunter_env import _validate as check
 from hunter_env import clock
-from hunter_env.control.jit import jit
+from hunter_env.compiled.jit import jit
+from hunter_env.compiled.layout import Layout
 
 #: the readings of an episode for Eq (4) (``ScoreParams.score_reading``), the default first
 SCORE_READINGS = ("monotone", "paper")
@@ -190,12 +192,32 @@ def score_terms(reading: Reading, params: ScoreParams) -> dict[str, float]:
 
 
 # -- the tracker --------------------------------------------------------------------------------
-#: the tracker's state, one float64 array (:func:`track_sample` updates it in compiled code):
-#: max |roll|, |pitch|, |yaw| (rad), min and max cycle-average velocity (m/s), the latest one,
-#: the ring's next slot, the samples taken, the window (control steps), period (s), warm-up (s)
-(T_MAX_ROLL, T_MAX_PITCH, T_MAX_YAW, T_V_MIN, T_V_MAX, T_VELOCITY) = range(6)
-(T_SLOT, T_SAMPLES, T_WINDOW, T_PERIOD, T_WARMUP) = range(6, 11)
-TRACKER_STATE_SIZE = 11
+#: the tracker's state, one float64 array (:func:`track_sample` updates it in compiled code)
+TRACKER = Layout("score tracker state")
+T_MAX_ROLL = TRACKER.slot("max_roll_rad")
+T_MAX_PITCH = TRACKER.slot("max_pitch_rad")
+T_MAX_YAW = TRACKER.slot("max_yaw_rad")
+T_V_MIN = TRACKER.slot("v_min_m_s")
+T_V_MAX = TRACKER.slot("v_max_m_s")
+#: the latest cycle-average velocity (m/s)
+T_VELOCITY = TRACKER.slot("velocity_m_s")
+#: the ring's next slot and the samples taken
+T_SLOT = TRACKER.slot("slot")
+T_SAMPLES = TRACKER.slot("samples")
+#: the window (control steps), the period (s) and the warm-up (s)
+T_WINDOW = TRACKER.slot("window")
+T_PERIOD = TRACKER.slot("period_s")
+T_WARMUP = TRACKER.slot("warmup_s")
+TRACKER_STATE_SIZE = TRACKER.size
+
+
+class TrackerArrays(NamedTuple):
+    """What compiled code updates of a :class:`ScoreTracker` (:func:`track_sample`)."""
+
+    #: the state, layout :data:`TRACKER`
+    state: np.ndarray
+    #: the last period's distances along the course (m), one per control step
+    ring: np.ndarray
 
 
 @jit
@@ -245,6 +267,8 @@ class ScoreTracker:
         self.state = np.zeros(TRACKER_STATE_SIZE)
         self.state[T_WINDOW], self.state[T_PERIOD] = self.window, self.period_s
         self.state[T_WARMUP] = warmup_s
+        #: the two arrays, as compiled code takes them
+        self.arrays = TrackerArrays(self.state, self.ring)
         self.reset(0.0)
 
     def reset(self, distance_m: float) -> None:

@@ -1,12 +1,12 @@
 """Run the paper's controller on a course and print a summary.
 
-    python -m hunter_env.demo --course slope1 --seconds 30 [--no-impedance]
+    python -m hunter_env.tools.demo --course slope1 --seconds 30 [--no-impedance]
         [--no-position-control] [--no-variable-impedance] [--no-slope-recognition]
         [--viewer] [--json]
 
 The run stops early when the robot falls, the simulation becomes unstable, or the robot has
 passed the course's goal, 1 m onto the final segment (``reached_end``; the task,
-``hunter_env/task.py``). ``--json`` prints one JSON object.
+``hunter_env/task/trot.py``). ``--json`` prints one JSON object.
 """
 
 from __future__ import annotations
@@ -17,10 +17,11 @@ import math
 import sys
 import time
 
+from hunter_env import loop
 from hunter_env.control.gait import ControlSwitches, GaitParams
-from hunter_env.simulation import HunterSim, SimConfig
-from hunter_env.task import FELL, TrotTask
-from hunter_env.terrain import COURSES
+from hunter_env.sim.simulation import HunterSim, SimConfig
+from hunter_env.task.trot import FELL, TrotTask
+from hunter_env.world.terrain import COURSES
 
 
 def run(sim: HunterSim, task: TrotTask, seconds: float, viewer=None) -> dict:
@@ -29,11 +30,11 @@ def run(sim: HunterSim, task: TrotTask, seconds: float, viewer=None) -> dict:
     wall0 = time.perf_counter()
     n = int(round(seconds / sim.config.control_dt))
     if viewer is None:
-        event = sim.run(n, task)
+        event = loop.run(sim, n, task)
     else:
         event = None
         for _ in range(n):
-            event = sim.run(1, task)
+            event = loop.run(sim, 1, task)
             if not viewer.is_running() or event is not None:
                 break
             viewer.sync()
@@ -63,7 +64,7 @@ def run(sim: HunterSim, task: TrotTask, seconds: float, viewer=None) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
-        prog="python -m hunter_env.demo",
+        prog="python -m hunter_env.tools.demo",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

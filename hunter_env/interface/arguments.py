@@ -1,8 +1,8 @@
 """The env's constructor arguments, checked once: what was wrong and what is allowed, naming the
 argument (``HunterEnv argument friction must be a finite number > 0, got 0.0``); what they make
-(:class:`EnvArguments`). The reset's gait options are :mod:`hunter_env.reset_options`, the
-domain randomization they switch on :mod:`hunter_env.randomization`, pickling by them
-:mod:`hunter_env.pickling`.
+(:class:`EnvArguments`). The reset's gait options are :mod:`hunter_env.interface.reset_options`, the
+domain randomization they switch on :mod:`hunter_env.interface.randomization`, pickling by them
+:mod:`hunter_env.interface.pickling`.
 """
 
 from __future__ import annotations
@@ -17,14 +17,14 @@ import numpy as np
 from hunter_env import _validate as check
 from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams
-from hunter_env.model import ContactParams
+from hunter_env.interface.randomization import episode_config
+from hunter_env.interface.rewards import RewardParams
 from hunter_env.names import ACTION_MODES, OBSERVATION_MODES, REWARD_MODES
-from hunter_env.randomization import episode_config
-from hunter_env.rewards import RewardParams
-from hunter_env.score import ScoreParams
-from hunter_env.simulation import SimConfig
-from hunter_env.task import START_X
-from hunter_env.terrain import MAX_ANGLE_DEG, Course
+from hunter_env.sim.simulation import SimConfig
+from hunter_env.task.score import ScoreParams
+from hunter_env.task.trot import START_X
+from hunter_env.world.model import ContactParams
+from hunter_env.world.terrain import MAX_ANGLE_DEG, Course
 
 ARG = "HunterEnv argument"
 
@@ -159,12 +159,12 @@ class EnvArguments:
 
     def draw_config(self, rng: np.random.Generator) -> SimConfig:
         """This episode's SimConfig: the base one, or a domain-randomized draw from ``rng``
-        (:func:`hunter_env.randomization.episode_config`)."""
+        (:func:`hunter_env.interface.randomization.episode_config`)."""
         return episode_config(self.config, self.course, rng, **self.randomization())
 
     def randomization(self) -> dict[str, Any]:
         """The domain-randomization arguments, as
-        :func:`hunter_env.randomization.draw_randomization` takes them."""
+        :func:`hunter_env.interface.randomization.draw_randomization` takes them."""
         return {
             "friction_range": self.friction_range,
             "trunk_mass_scale_range": self.trunk_mass_scale_range,
@@ -174,5 +174,5 @@ class EnvArguments:
     def control_steps(self, period_s: float) -> int:
         """Control steps per env step: ``cycles_per_step`` gait periods of ``period_s`` (a whole
         number of control periods: the default's is checked by :meth:`parse`, an option's
-        rounded by :func:`hunter_env.reset_options.episode_gait`)."""
+        rounded by :func:`hunter_env.interface.reset_options.episode_gait`)."""
         return self.cycles_per_step * clock.steps_in(period_s, float(self.config.control_dt))

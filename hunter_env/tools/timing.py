@@ -8,7 +8,7 @@ state, bit for bit). The closed loop's control step is timed in its three parts
 (:meth:`Workload.split`): the controller (:meth:`HunterSim.act`), the physics
 (:meth:`HunterSim.advance`) and the read-out (:meth:`HunterSim.sense`), and the task after them,
 each called from Python; :meth:`Workload.loop_us` times the three together as the env runs
-them, in the compiled episode loop (``hunter_env/task.py``) with the physics taken out.
+them, in the compiled episode loop (``hunter_env/task/trot.py``) with the physics taken out.
 :func:`parallel_replay_rates` runs the replay in several processes at once, and
 :func:`compile_seconds` times the JIT compilation of the controller in a fresh process.
 """
@@ -26,9 +26,9 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from hunter_env import native
-from hunter_env.actions import default_action, gait_of
-from hunter_env.task import run_episode_steps
+from hunter_env import loop
+from hunter_env.compiled import native
+from hunter_env.interface.actions import default_action, gait_of
 
 #: the parts of a control step that :meth:`Workload.split` times, in order
 SPLIT_KEYS = ("controller_us", "physics_us", "readout_us", "task_us")
@@ -154,18 +154,19 @@ class Workload:
 
     def loop_us(self) -> float | None:
         """Microseconds per control step of the compiled episode loop with the physics taken
-        out (:data:`hunter_env.native.NO_PHYSICS` in place of ``mj_step``, the state frozen at
-        the reset): the controller, the read-out and the task together, as the env runs them
-        (:func:`hunter_env.task.run_episode_steps`); None where the loop cannot run (MuJoCo's C
-        library not found: the env runs its steps in Python)."""
+        out (:data:`hunter_env.compiled.native.NO_PHYSICS` in place of ``mj_step``, the state
+        frozen at the reset): the controller, the read-out and the task together, as the env runs
+        them (:func:`hunter_env.loop.run_episode_steps`); None where the loop cannot run
+        (MuJoCo's C library not found: the env runs its steps in Python)."""
         if native.NO_PHYSICS is None:
             return None
         sim = self._reset()
         task = self.env.unwrapped.task
         sim.set_params(gait_of(self._action, sim.params))
-        args = task.loop_call(sim, self.recording.control_steps, native.NO_PHYSICS)
+        steps = self.recording.control_steps
+        args = loop.loop_arguments(sim, task, steps, native.NO_PHYSICS, loop.NO_SUMMARY)
         t0 = time.perf_counter()
-        steps, _, _ = run_episode_steps(*args)
+        steps, _, _ = loop.run_episode_steps(*args)
         return 1e6 * (time.perf_counter() - t0) / steps
 
     def close(self) -> None:
@@ -214,15 +215,16 @@ def parallel_replay_rates(recording: Recording, seconds: float, processes: int =
 
 _FIRST_STEPS = """
 import time
-from hunter_env.simulation import HunterSim
-from hunter_env.task import TrotTask
+from hunter_env import loop
+from hunter_env.sim.simulation import HunterSim
+from hunter_env.task.trot import TrotTask
 times = []
 for _ in range(2):
     t0 = time.perf_counter()
     sim, task = HunterSim(), TrotTask()
     sim.add_listener(task)
     task.initialize_episode(sim)
-    sim.run(1, task)  # the episode loop, which inlines the control step
+    loop.run(sim, 1, task)  # the episode loop, which inlines the control step
     times.append(time.perf_counter() - t0)
 print(times[0] - times[1])
 """

@@ -1,5 +1,5 @@
 """The env's domain randomization: one reset's draw (friction, trunk-mass scale, slope angles)
-from the env's ``np_random`` and the episode's :class:`~hunter_env.simulation.SimConfig` made of
+from the env's ``np_random`` and the episode's :class:`~hunter_env.sim.simulation.SimConfig` made of
 it; the same draw without an env, for a seed (:func:`randomization_draw`, what a tuner chooses its
 scenarios by)."""
 
@@ -11,8 +11,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from gymnasium.utils import seeding
 
-from hunter_env.simulation import SimConfig
-from hunter_env.terrain import Course
+from hunter_env.sim.simulation import SimConfig
+from hunter_env.world.terrain import Course
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,12 @@
 """MuJoCo's ``mj_step`` as a C function pointer, so compiled code can step the physics.
 
-The episode loop (:func:`hunter_env.task.run_episode_steps`) runs the controller, the physics,
+The episode loop (:func:`hunter_env.task.trot.run_episode_steps`) runs the controller, the physics,
 the read-out and the task in one compiled call per env step instead of four Python calls per
 control step; it steps MuJoCo through the very library the ``mujoco`` bindings loaded
 (``libmujoco`` beside them: the same code and the same global state, so its steps are the
 bindings' ``mj_step`` bit for bit), on the raw ``mjModel*`` and ``mjData*`` of the bindings'
 objects (their ``_address``). :data:`MJ_STEP` is None where that library cannot be found; the
-loop then runs in Python (:meth:`hunter_env.simulation.HunterSim.run`).
+loop then runs in Python (:meth:`hunter_env.sim.simulation.HunterSim.run`).
 
 One difference: a MuJoCo *error* (not a warning: e.g. its arena overflowing) inside the compiled
 loop cannot be turned into a Python exception: MuJoCo prints it and ends the process (in

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from hunter_env.names import JOINT_NAMES, LEGS, OBSERVATION_NAMES, STAGES
-from hunter_env.simulation import HunterSim
+from hunter_env.sim.simulation import HunterSim
 
 
 def observation_bounds(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:

@@ -24,9 +24,9 @@ import mujoco
 
 from hunter_env import _validate as check
 from hunter_env.names import LEGS
-from hunter_env.terrain import Course
+from hunter_env.world.terrain import Course
 
-ASSETS = Path(__file__).resolve().parent / "assets"
+ASSETS = Path(__file__).resolve().parent.parent / "assets"
 ROBOT_XML = ASSETS / "hunter.xml"
 #: every robot geom that collides: all get the ground's contact parameters
 COLLISION_GEOMS = (

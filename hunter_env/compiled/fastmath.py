@@ -2,7 +2,7 @@
 
 The paper's equations are written once (``trajectory.py``, ``kinematics.py``, ...) and serve two
 callers: the control step, which evaluates them per leg on floats, and tests and plots, which pass
-arrays. Compiled (``control/jit.py``), each function here becomes ``math``'s on a number and
+arrays. Compiled (``compiled/jit.py``), each function here becomes ``math``'s on a number and
 numpy's on an array, chosen once per argument type when numba compiles the caller (the
 ``numba.extending.overload`` below); as plain Python (``NUMBA_DISABLE_JIT=1``) the same choice is
 made at every call. Either way a float goes through ``math`` (the C library), so both paths give

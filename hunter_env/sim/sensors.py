@@ -3,7 +3,7 @@
 Kept apart from the task (score, termination) and from the env plumbing (dm_control style).
 No read-out loops over the scene's contacts: the foot forces come from MuJoCo's per-body
 external forces. The simulation's read-out after every control step (:func:`trunk_readout`:
-body angles and foot forces into one array) is compiled (``hunter_env/control/jit.py``).
+body angles and foot forces into one array) is compiled (``hunter_env/compiled/jit.py``).
 
 Angle conventions (rad, docs/paper.md "Frames and angles"): yaw about world z (nose left
 positive), roll about the body x axis (left side up positive), pitch *nose-up positive* (the
@@ -13,11 +13,12 @@ paper's sign: climbing gives pitch > 0). Euler order z-y-x (yaw, then pitch, the
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 
-from hunter_env.control.jit import jit
+from hunter_env.compiled.jit import jit
 from hunter_env.names import LEGS
 
 #: a foot whose contact force is above this is "in contact" (N)
@@ -57,9 +58,42 @@ def trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, out):
     forces_along(cfrc_ext, feet, xmat, trunk, 2, out[3:])
 
 
+class ReadoutArrays(NamedTuple):
+    """What :func:`trunk_readout` reads and writes, for compiled code that reads the trunk itself
+    (:func:`read_trunk`; :meth:`hunter_env.sim.simulation.HunterSim.loop_arrays`)."""
+
+    #: the read-out written: roll, pitch, yaw (rad), the four foot forces along trunk z (N)
+    out: np.ndarray
+    #: the IMU orientation (a view into ``sensordata``)
+    quat: np.ndarray
+    #: the heading at reset (rad)
+    yaw0: float
+    #: MjData's ``cfrc_ext``, ``xmat``
+    cfrc_ext: np.ndarray
+    xmat: np.ndarray
+    #: the foot bodies' ids, the trunk's
+    feet: np.ndarray
+    trunk: int
+
+
+@jit
+def read_trunk(r):
+    """:func:`trunk_readout` of the arrays ``r`` (a :class:`ReadoutArrays`)."""
+    trunk_readout(r.quat, r.yaw0, r.cfrc_ext, r.feet, r.xmat, r.trunk, r.out)
+
+
 #: a cycle summary's array (:func:`summarize`): the sums of the 6 signals (roll, pitch, yaw, gyro
 #: x, y, z), their maxima of |.|, and the number of samples
 SUMMARY_SIZE = 13
+
+
+class Summary(NamedTuple):
+    """A cycle summary as compiled code fills it (:func:`summarize`; an empty ``array``: none)."""
+
+    #: layout :data:`SUMMARY_SIZE`
+    array: np.ndarray
+    #: the gyro read-out it takes the rates from (rad/s; a view into ``sensordata``)
+    gyro: np.ndarray
 
 
 @jit
