@@ -10,8 +10,16 @@ record them (``pytest --force-regen TEST``); the behavioural checks around it st
 """
 
 import os
+import sys
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+# the helpers every package's tests share (import_structure); a folder of its own, because a test
+# folder on sys.path would shadow the packages it is named after
+SUPPORT = str(Path(__file__).resolve().parent / "support")
+if SUPPORT not in sys.path:
+    sys.path.insert(0, SUPPORT)
 
 import pytest  # noqa: E402
 
