@@ -10,15 +10,15 @@ never from a sibling of its tier, and the imports have no cycle, function-local 
 
     tools/        the controller from the command line (``python -m hunter_env.tools.demo``), the
                   timings behind ``evolve bench``
-    env           the Gymnasium env: the simulation, the task, the loop and the interface together
+    ``env``       the Gymnasium env: the simulation, the task, the loop and the interface together
     interface/    what Gymnasium sees, one module each: the constructor's arguments, the reset's
                   gait options, domain randomization, pickling, the action, the observation (and
                   the one for learning), the rewards, rendering
-    loop          the episode loop: control steps until the task's event, compiled where it can
+    ``loop``      the episode loop: control steps until the task's event, compiled where it can
     task/         the trot task (start, goal, falls, events) and the paper's score, Eq (4)
     sim/          the simulation: MuJoCo physics, the sensors' read-outs, the controller at its rate
     control/      the paper's controller, pure math | world/   the ground and the MuJoCo model on it
-    names, _validate, clock, compiled/
+    ``names``, ``_validate``, ``clock``, compiled/
                   the shared vocabulary (legs, action and observation names, score keys), argument
                   checks, time arithmetic, and the compiled helpers (numba, fastmath, the C step,
                   array layouts) everything above uses

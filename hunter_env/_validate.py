@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 _NUMBER = (int, float, np.integer, np.floating)
+#: ``where`` for the env's constructor arguments
+ENV_ARGUMENT = "HunterEnv argument"
 
 
 def _prefix(where: str, name: str) -> str:

@@ -128,7 +128,9 @@ def test_deviations_table_lives_only_in_the_model_card():
 
 
 PACKAGES = sorted(
-    p.parent.relative_to(ROOT).as_posix() for p in (ROOT / "evolve").rglob("__init__.py")
+    p.parent.relative_to(ROOT).as_posix()
+    for top in ("evolve", "hunter_env")
+    for p in (ROOT / top).rglob("__init__.py")
 )
 
 
@@ -144,5 +146,11 @@ def test_module_map_lists_every_module(package):
         for p in (ROOT / package).glob("*/__init__.py")
         if f"{p.parent.name}/" not in doc
     ]
-    assert modules or package == "evolve"
+    assert modules or package in ("evolve", "hunter_env")
     assert not missing, f"{package}/__init__.py's module map does not name {missing}"
+
+
+def test_the_model_card_requires_the_mujoco_that_pyproject_allows():
+    pyproject = (ROOT / "pyproject.toml").read_text()
+    lowest = re.search(r'"mujoco>=([\d.]+)"', pyproject).group(1)
+    assert f"Requires MuJoCo >= {lowest} " in MODEL_CARD.read_text().replace("\n", " ")

@@ -2,44 +2,13 @@
 
     evolve bench [--json] [--seconds S] [--evals N]
 
-- ``raw_steps_per_s``: bare ``mujoco.mj_step`` on the HUNTER model on course slope1 at the default
-  physics timestep, called from Python one step at a time, the actuators held at the home pose;
-- ``env_steps_per_s``: physics steps per second through ``HunterSlope-v0`` with every control on
-  at the default control rate, over whole episodes of the default gait;
-- ``ratio``: env_steps_per_s / raw_steps_per_s;
-- ``realtime_factor``: simulated seconds per wall second in the env;
-- ``evals_per_s_1``, ``evals_per_s_2``: full-episode fitness evaluations per second through the
-  evolve evaluation path (:func:`evolve.evaluation.batch.evaluate_genes`: the GA's fitness) with 1
-  and 2 workers, on the same genomes (drawn from configs/yaw.yaml's Table I bounds with a fixed
-  seed), worker start-up excluded; ``speedup`` between them;
-- ``yaw_run_projected_s``: 30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up;
-- ``limit_steps_per_s``: the physical limit of the env's workload: its default-gait episode
-  replayed open loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the same
-  contacts and solver work, :meth:`hunter_env.tools.timing.Workload.replay_s`); ``limit_ratio``: the
-  env's physics steps per second on that episode over the limit's, the median over pairs of runs
-  (the episode through the env, then its replay);
-- ``parallel_limit``: the replay's total throughput in two processes at once over one process's;
-  ``parallel_efficiency``: ``speedup`` / parallel_limit of the rounds whose parallel_limit is at
-  least ``MIN_PARALLEL_LIMIT`` (1.5; below it a second core was not free, and a speedup cannot be
-  judged against a limit near 1), or null when no round's is, with the reason in
-  ``parallel_efficiency_reason`` (null when measured);
-- ``scenarios_per_s_2``: randomized-scenario episodes per second with 2 workers (the robust
-  tuner's unit of work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0
-  with the held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`);
-- ``controller_us``, ``readout_us``, ``physics_us``, ``task_us``: the mean cost of one control
-  step of that episode, each part called from Python
-  (:meth:`hunter_env.tools.timing.Workload.split`: what a loop with a listener of its own pays);
-  ``loop_us``: the controller, read-out and task together as the env runs them, in the compiled
-  episode loop with the physics taken out (:meth:`hunter_env.tools.timing.Workload.loop_us`);
-- ``compile_s``, ``compile_warm_s``: the controller's JIT compilation in a fresh process with an
-  empty cache, and its loading from the cache in another one
-  (:func:`hunter_env.tools.timing.compile_seconds`).
-
 The raw, env and limit measurements alternate over ``ROUNDS`` rounds, and so do the 1- and
 2-worker evaluations with the one- and two-process replays; every figure is the median of its
 rounds and every ratio (:data:`RATIOS`) the median of its rounds' ratios, so a burst of load from
 elsewhere on a shared machine hits both sides of each. ``spread`` gives each ratio's median, min,
 max and number of samples. Figures vary between machines.
+
+The figures, in the order of the table and the JSON (:data:`FIGURES`, their one home):
 """
 
 from __future__ import annotations
@@ -50,8 +19,9 @@ import os
 import platform
 import statistics
 import tempfile
+import textwrap
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import gymnasium as gym
@@ -68,7 +38,7 @@ from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenari
 from evolve.ga.progress import Meter
 from evolve.records.provenance import versions
 from evolve.records.streams import output
-from hunter_env.env import default_action
+from hunter_env.interface.actions import default_action
 from hunter_env.tools import timing
 from hunter_env.world.model import build_model
 
@@ -80,28 +50,148 @@ RATIOS = ("ratio", "limit_ratio", "speedup", "parallel_limit", "parallel_efficie
 #: no parallel efficiency can be measured (``parallel_efficiency`` is null, with the reason)
 MIN_PARALLEL_LIMIT = 1.5
 YAW_EVALUATIONS = 30 * 16
-KEYS = (
-    "raw_steps_per_s",
-    "env_steps_per_s",
-    "ratio",
-    "realtime_factor",
-    "evals_per_s_1",
-    "evals_per_s_2",
-    "speedup",
-    "yaw_run_projected_s",
-    "limit_steps_per_s",
-    "limit_ratio",
-    "parallel_limit",
-    "parallel_efficiency",
-    "scenarios_per_s_2",
-    "controller_us",
-    "readout_us",
-    "physics_us",
-    "task_us",
-    "loop_us",
-    "compile_s",
-    "compile_warm_s",
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One figure of the bench: its JSON key, its row in the table (label and format) and what
+    it measures (the module docstring lists them)."""
+
+    key: str
+    label: str
+    #: a format spec for a number (``format(value, spec)``)
+    spec: str
+    meaning: str
+    #: why the figure can be null (None: it is always measured)
+    missing: str | None = None
+
+    def cell(self, value: float | None) -> str:
+        """The figure as the table shows it; "n/a (why)" for one the bench could not measure."""
+        return f"n/a ({self.missing})" if value is None else format(value, self.spec)
+
+
+FIGURES = (
+    Figure(
+        "raw_steps_per_s",
+        "raw mj_step (steps/s)",
+        ",.0f",
+        "bare ``mujoco.mj_step`` on the HUNTER model on course slope1 at the default physics "
+        "timestep, called from Python one step at a time, the actuators held at the home pose",
+    ),
+    Figure(
+        "env_steps_per_s",
+        "env physics steps (steps/s)",
+        ",.0f",
+        "physics steps per second through ``HunterSlope-v0`` with every control on at the "
+        "default control rate, over whole episodes of the default gait",
+    ),
+    Figure("ratio", "ratio env / raw", ".3f", "env_steps_per_s / raw_steps_per_s"),
+    Figure(
+        "realtime_factor",
+        "real-time factor (sim s / wall s)",
+        ".1f",
+        "simulated seconds per wall second in the env",
+    ),
+    Figure(
+        "evals_per_s_1",
+        "evaluations/s, 1 worker",
+        ".3f",
+        "full-episode fitness evaluations per second through the evolve evaluation path "
+        "(:func:`evolve.evaluation.batch.evaluate_genes`: the GA's fitness) with 1 worker, on "
+        "genomes drawn from configs/yaw.yaml's Table I bounds with a fixed seed, worker "
+        "start-up excluded",
+    ),
+    Figure("evals_per_s_2", "evaluations/s, 2 workers", ".3f", "the same with 2 workers"),
+    Figure("speedup", "speedup 2 vs 1 worker", ".2f", "evals_per_s_2 / evals_per_s_1"),
+    Figure(
+        "yaw_run_projected_s",
+        "configs/yaw.yaml projected (s)",
+        ".0f",
+        "30 x 16 evaluations at ``evals_per_s_2`` plus the 2-worker start-up",
+    ),
+    Figure(
+        "limit_steps_per_s",
+        "limit: open-loop replay (steps/s)",
+        ",.0f",
+        "the physical limit of the env's workload: its default-gait episode replayed open "
+        "loop, the recorded ``ctrl`` fed to ``mj_step`` from the same start state (the same "
+        "contacts and solver work, :meth:`hunter_env.tools.timing.Workload.replay_s`)",
+    ),
+    Figure(
+        "limit_ratio",
+        "limit ratio env / replay",
+        ".3f",
+        "the env's physics steps per second on that episode over the limit's, the median over "
+        "pairs of runs (the episode through the env, then its replay)",
+    ),
+    Figure(
+        "parallel_limit",
+        "parallel limit, replay in 2 vs 1 process",
+        ".2f",
+        "the replay's total throughput in two processes at once over one process's",
+    ),
+    Figure(
+        "parallel_efficiency",
+        "parallel efficiency speedup / limit",
+        ".3f",
+        "``speedup`` / parallel_limit of the rounds whose parallel_limit is at least "
+        "``MIN_PARALLEL_LIMIT`` (1.5; below it a second core was not free, and a speedup cannot "
+        "be judged against a limit near 1), or null when no round's is, with the reason in "
+        "``parallel_efficiency_reason`` (null when measured)",
+        missing="a core was busy",
+    ),
+    Figure(
+        "scenarios_per_s_2",
+        "randomized scenarios/s, 2 workers",
+        ".3f",
+        "randomized-scenario episodes per second with 2 workers (the robust tuner's unit of "
+        "work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0 with the "
+        "held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`)",
+    ),
+    Figure(
+        "controller_us",
+        "control step: controller (us)",
+        ".1f",
+        "the mean cost of the controller in one control step of that episode, called from "
+        "Python (:meth:`hunter_env.tools.timing.Workload.split`: what a loop with a listener "
+        "of its own pays)",
+    ),
+    Figure("readout_us", "control step: read-out (us)", ".1f", "the same of the read-out"),
+    Figure("physics_us", "control step: physics (us)", ".1f", "the same of the physics"),
+    Figure("task_us", "control step: task (us)", ".1f", "the same of the task"),
+    Figure(
+        "loop_us",
+        "episode loop without physics (us/step)",
+        ".2f",
+        "the controller, read-out and task together as the env runs them, in the compiled "
+        "episode loop with the physics taken out "
+        "(:meth:`hunter_env.tools.timing.Workload.loop_us`)",
+        missing="no compiled loop here",
+    ),
+    Figure(
+        "compile_s",
+        "JIT compile, empty cache (s)",
+        ".2f",
+        "the controller's JIT compilation in a fresh process with an empty cache "
+        "(:func:`hunter_env.tools.timing.compile_seconds`)",
+    ),
+    Figure(
+        "compile_warm_s",
+        "JIT compile, from the cache (s)",
+        ".2f",
+        "its loading from the cache in another fresh process",
+    ),
 )
+KEYS = tuple(f.key for f in FIGURES)
+__doc__ += "\n".join(
+    textwrap.fill(
+        f"- ``{f.key}``: {f.meaning}{';' if f is not FIGURES[-1] else '.'}",
+        96,
+        subsequent_indent="  ",
+    )
+    for f in FIGURES
+)
+
 #: the env of the limit, the split and the scenarios
 ENV_ID = "HunterSlope-v0"
 #: randomized scenarios per genome for scenarios_per_s_2
@@ -315,40 +405,8 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     }
 
 
-def cell(value: float | None, digits: int, missing: str) -> str:
-    """A figure of the table, or "n/a (why)" for one the bench could not measure (null)."""
-    return f"n/a ({missing})" if value is None else f"{value:.{digits}f}"
-
-
 def format_result(result: dict) -> str:
-    rows = [
-        ("raw mj_step (steps/s)", f"{result['raw_steps_per_s']:,.0f}"),
-        ("env physics steps (steps/s)", f"{result['env_steps_per_s']:,.0f}"),
-        ("ratio env / raw", f"{result['ratio']:.3f}"),
-        ("real-time factor (sim s / wall s)", f"{result['realtime_factor']:.1f}"),
-        ("evaluations/s, 1 worker", f"{result['evals_per_s_1']:.3f}"),
-        ("evaluations/s, 2 workers", f"{result['evals_per_s_2']:.3f}"),
-        ("speedup 2 vs 1 worker", f"{result['speedup']:.2f}"),
-        ("configs/yaw.yaml projected (s)", f"{result['yaw_run_projected_s']:.0f}"),
-        ("limit: open-loop replay (steps/s)", f"{result['limit_steps_per_s']:,.0f}"),
-        ("limit ratio env / replay", f"{result['limit_ratio']:.3f}"),
-        ("parallel limit, replay in 2 vs 1 process", f"{result['parallel_limit']:.2f}"),
-        (
-            "parallel efficiency speedup / limit",
-            cell(result["parallel_efficiency"], 3, "a core was busy"),
-        ),
-        ("randomized scenarios/s, 2 workers", f"{result['scenarios_per_s_2']:.3f}"),
-        ("control step: controller (us)", f"{result['controller_us']:.1f}"),
-        ("control step: read-out (us)", f"{result['readout_us']:.1f}"),
-        ("control step: physics (us)", f"{result['physics_us']:.1f}"),
-        ("control step: task (us)", f"{result['task_us']:.1f}"),
-        (
-            "episode loop without physics (us/step)",
-            cell(result["loop_us"], 2, "no compiled loop here"),
-        ),
-        ("JIT compile, empty cache (s)", f"{result['compile_s']:.2f}"),
-        ("JIT compile, from the cache (s)", f"{result['compile_warm_s']:.2f}"),
-    ]
+    rows = [(f.label, f.cell(result[f.key])) for f in FIGURES]
     lines = [format_table(None, rows, align="lr")]
     if result["parallel_efficiency_reason"]:
         lines.append(f"parallel efficiency {result['parallel_efficiency_reason']}")

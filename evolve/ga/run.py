@@ -78,7 +78,7 @@ def _log_failures(gen: int, genes_list, results: list[EvalResult], spec: EvalSpe
 
 def _evaluate(
     tb, invalid: list, state: GAState, reuse: bool, gen: int, spec: EvalSpec
-) -> tuple[int, int]:
+) -> tuple[int, int, tuple[float, float]]:
     """Give each individual of ``invalid`` its fitness, score and status through the toolbox's
     map/evaluate; returns (episodes simulated, failed ones among them, (wall seconds of the
     evaluations, the seconds the workers spent in their episodes, summed)).

@@ -35,7 +35,6 @@ from evolve.paper.report import md_table
 from evolve.paper.searches import TUNED_ALL, UNTUNED_ALL
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
-VERDICTS = (REPRODUCED, PARTLY, NOT_REPRODUCED)
 
 #: Figs 4-5: "cannot climb" is reached below this, "climbs" at least this
 REACHED_HALF = 0.5

@@ -1,5 +1,14 @@
-"""What Gymnasium sees of the env, one module each: the constructor's arguments
-(:mod:`~hunter_env.interface.arguments`), the reset's gait options, the domain randomization,
-pickling, the action and observation spaces, the observation for learning, the rewards and the
-rendering. :class:`hunter_env.env.HunterEnv` assembles them.
+"""What Gymnasium sees of the env, one module each; :class:`hunter_env.env.HunterEnv` assembles
+them:
+
+    ``arguments``       the constructor's arguments, checked once (what was wrong, what is allowed)
+    ``reset_options``   the reset's gait options (period, beta, gamma)
+    ``randomization``   the domain randomization of a reset (friction, trunk mass, slope angles)
+    ``pickling``        pickling and copying an env by its arguments
+    ``actions``         the action: the gait, its space, the default and the paper's gaits
+    ``observation``     the snapshot observation
+    ``learning``        the observation for learning (``observation_mode="cycle"``)
+    ``rewards``         the progress reward (``reward_mode="progress"``)
+    ``render``          offscreen frames and the human viewer
+    ``display``         whether a window can be opened here
 """

@@ -26,7 +26,7 @@ from hunter_env.task.trot import START_X
 from hunter_env.world.model import ContactParams
 from hunter_env.world.terrain import MAX_ANGLE_DEG, Course
 
-ARG = "HunterEnv argument"
+ARG = check.ENV_ARGUMENT
 
 
 def course_episode_steps(course: Course, cycles_per_step: int = 1) -> int:

@@ -25,8 +25,6 @@ from hunter_env import _validate as check
 from hunter_env.names import REWARD_TERMS
 from hunter_env.task.score import ScoreParams
 
-ARG = "HunterEnv argument"
-
 
 @dataclass(frozen=True)
 class RewardParams:
@@ -44,7 +42,7 @@ class RewardParams:
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
-            check.number(ARG, name, getattr(self, name))
+            check.number(check.ENV_ARGUMENT, name, getattr(self, name))
 
 
 def progress_terms(

@@ -28,6 +28,8 @@ from hunter_env.world.terrain import Course
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 ROBOT_XML = ASSETS / "hunter.xml"
+#: the robot on a flat floor, with the scene's look; the courses replace its floor
+SCENE_XML = ASSETS / "scene.xml"
 #: every robot geom that collides: all get the ground's contact parameters
 COLLISION_GEOMS = (
     *(f"{leg}_foot" for leg in LEGS),
@@ -38,11 +40,11 @@ COLLISION_GEOMS = (
 DEFAULT_TIMESTEP = 0.002
 
 
-#: the paper's ground contact (Sec II.C): spring, damper, dynamic and static friction
+#: the paper's ground contact (Sec II.C): spring, damper and the dynamic friction (its static
+#: 0.9 has no counterpart: MuJoCo has one Coulomb coefficient)
 PAPER_GROUND_STIFFNESS_N_PER_M = 2.0e6
 PAPER_GROUND_DAMPING_N_S_PER_M = 1.0e3
 PAPER_DYNAMIC_FRICTION = 0.6
-PAPER_STATIC_FRICTION = 0.9
 #: MuJoCo's static contact stiffness for solref = (tau, 1) and constant impedance d, measured on
 #: HUNTER's standing feet: C(d) / tau^2 with C(0.99) = 315.3 N s^2/m (tests re-measure it; with
 #: an underdamped contact the standing feet keep bouncing and there is no static value to match).
@@ -129,10 +131,12 @@ def build_spec(
     timestep: float = DEFAULT_TIMESTEP,
     trunk_mass_scale: float = 1.0,
 ) -> mujoco.MjSpec:
-    """The robot on ``course`` as an editable MjSpec."""
+    """The robot on ``course`` as an editable MjSpec: scene.xml (the robot and the scene's look:
+    sky, light, the ground's material) with the course's ground in place of its floor."""
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"physics timestep must be a finite number > 0 s, got {timestep!r}")
-    spec = mujoco.MjSpec.from_file(str(ROBOT_XML))
+    spec = mujoco.MjSpec.from_file(str(SCENE_XML))
+    spec.delete(spec.geom("floor"))
     spec.option.timestep = timestep
     for name in COLLISION_GEOMS:
         _apply_contact(spec.geom(name), contact)
@@ -141,33 +145,6 @@ def build_spec(
         trunk.mass *= trunk_mass_scale
         trunk.inertia = [v * trunk_mass_scale for v in trunk.inertia]
 
-    tex = spec.add_texture(
-        name="grid",
-        type=mujoco.mjtTexture.mjTEXTURE_2D,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        rgb1=[0.35, 0.4, 0.45],
-        rgb2=[0.25, 0.3, 0.35],
-        width=256,
-        height=256,
-    )
-    mat = spec.add_material(name="ground", texrepeat=[8, 8], reflectance=0.05)
-    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
-    spec.add_texture(
-        name="sky",
-        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-        rgb1=[0.6, 0.75, 0.9],
-        rgb2=[0.1, 0.15, 0.2],
-        width=64,
-        height=64,
-    )
-    spec.worldbody.add_light(
-        name="sun",
-        pos=[0, 0, 6],
-        dir=[0, 0.2, -1],
-        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-        diffuse=[0.6, 0.6, 0.6],
-    )
     for box in course.box_geoms():
         geom = spec.worldbody.add_geom(
             name=box["name"],
@@ -181,8 +158,6 @@ def build_spec(
             material="ground",
         )
         _apply_contact(geom, contact)
-    spec.visual.global_.offwidth = 640
-    spec.visual.global_.offheight = 480
     return spec
 
 

@@ -10,7 +10,7 @@ from evolve.config.errors import ConfigError
 from evolve.config.load import validate_config
 from evolve.evaluation.fitness import run_episode
 from evolve.ga import run
-from hunter_env.env import default_action
+from hunter_env.interface.actions import default_action
 from hunter_env.names import ACTION_NAMES
 from hunter_env.sim.simulation import DEFAULT_CONTROL_DT
 

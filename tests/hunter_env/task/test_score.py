@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import hunter_env  # noqa: F401  (registers the ids)
-from hunter_env.env import default_action
+from hunter_env.interface.actions import default_action
 from hunter_env.names import MEASURED_KEYS, SCORE_KEYS
 from hunter_env.task.score import (
     FALL_YAW_DEG,
