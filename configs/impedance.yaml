@@ -10,7 +10,7 @@ genes:
   mass_kg:           {low: 5.0,    high: 40.0}
   stiffness_n_per_m: {low: 1500.0, high: 4500.0}
 # the trajectory of the paper's Sec III.E simulation, held fixed, with the controller's default
-# foot height 0.03 m (the paper's 0.080 m falls in MuJoCo: hunter_env/assets/README.md "Deviations")
+# foot height 0.03 m (the paper's is 0.080 m: hunter_env/assets/README.md "Deviations")
 fixed:
   stride_m: 0.082
   foot_height_m: 0.03

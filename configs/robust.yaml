@@ -7,10 +7,10 @@
 #   evolve run configs/robust.yaml
 #   evolve evaluate runs/robust-<timestamp>      (held-out slope1 and slope2 variants)
 #
-# Why wider than Table I, as measured before the fidelity fix of 2026-12-18 (the measurements:
-# docs/results.md "Robust tuning: what it took"; after the fix the default gait reaches 86 % of
-# the held-out slope1 courses and this search's best 100 %: docs/results.md "Robust tuning:
-# measured"):
+# Why wider than Table I, as the research of 2026-12-15 measured it on the model of that day
+# (docs/results.md "Robust tuning: what it took"; on the current model the default gait reaches
+# 86 % of the held-out slope1 courses and this search's best 100 %:
+# docs/results.md "Robust tuning: measured"):
 # the default gait fails on first slopes steeper than ~17.5 deg, always when in addition the
 # friction is below 0.6 (it slips at the slope's foot, then its heading runs away). No Table I
 # gene rescues those courses (one gene at a time: 0-1 of 11 default failures), and a GA over
@@ -36,10 +36,11 @@ genes:
   mass_kg:            {low: 5.0,   high: 40.0}
   stiffness_n_per_m:  {low: 1500.0, high: 4500.0}
   # the gait period T (default 0.8 s; the env allows 0.5-1.0): the GA took it to 0.63-0.74 s in
-  # the 0.6-0.9 s the research searched (rounded to whole 10 ms control steps at reset)
+  # the 0.6-0.9 s the research searched (rounded to whole control periods at reset)
   gait.period_s:      {low: 0.6,   high: 0.9}
   # Eq (9)'s gain of the downhill legs' centre shift (default 4): gamma 2 alone rescued 3 of 11
-  # default failures and kept every steep pass; the GA pressed against 1.5, so the range is 1-8
+  # default failures and kept every steep pass; a GA given 1.5 as its bound pressed against it,
+  # so the range is 1-8
   gait.gamma:         {low: 1.0,   high: 8.0}
   # Eq (7)-(8)'s foot-height compensation gain (default 10): the robust gaits settle at ~8.5-9.4
   gait.beta:          {low: 3.0,   high: 20.0}
@@ -48,8 +49,8 @@ evaluation:
   # K = 4 stratified: the failures live in the steep and slippery corner, which 4-8 random seeds
   # often miss (the first 8 of a seed stream may hold no slope above 17.5 deg); stratified, the
   # 4 courses (seed 1) are (12.5 deg, mu 0.61), (12.7, 0.80), (17.8, 0.60), (17.4, 0.78) (rule:
-  # evolve/strata.py), and K = 4 gave the held-out level of K = 8 (86-88 % slope1, 92-94 %
-  # slope2) at half the episodes: ~1100 for 30 x 16, ~5-7 min on 2 cores
+  # evolve/evaluation/strata.py), and K = 4 gave the held-out level of K = 8 (86-88 % slope1,
+  # 92-94 % slope2) at half the episodes: ~1100 for 30 x 16, ~5-7 min on 2 cores
   scenarios: 4        # K episodes per genome
   stratify: true      # the K seeds chosen to cover first-slope angle x friction
   courses: [slope1]   # scenario i runs courses[i % len(courses)]
