@@ -3,7 +3,7 @@
 #   evolve run configs/course.yaml
 name: course
 env:
-  id: HunterCourse-v0
+  id: HunterCourse-v1
   kwargs: {}
 genes:
   stride_m:           {low: 0.065, high: 0.085}

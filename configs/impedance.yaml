@@ -4,7 +4,7 @@
 #   evolve run configs/impedance.yaml
 name: impedance
 env:
-  id: HunterFlat-v0
+  id: HunterFlat-v1
   kwargs: {}
 genes:
   mass_kg:           {low: 5.0,    high: 40.0}

@@ -21,7 +21,7 @@
 # M ~12 kg, h_f 0.022-0.027 m, gamma ~3.5, beta ~8.5.
 name: robust
 env:
-  id: HunterSlope-v0
+  id: HunterSlope-v1
   # max_episode_steps: null   -> the registered limit (one env step = one gait cycle)
   kwargs: {}
 genes:

@@ -2,7 +2,7 @@
 #   evolve run configs/smoke.yaml --out /tmp/smoke
 name: smoke
 env:
-  id: HunterSlope-v0
+  id: HunterSlope-v1
   max_episode_steps: 3
   kwargs: {}
 genes:

@@ -5,7 +5,7 @@
 #   evolve evaluate runs/yaw-<timestamp>      (held-out randomized slope1 and slope2 variants)
 name: yaw
 env:
-  id: HunterSlope-v0
+  id: HunterSlope-v1
   # max_episode_steps: null   -> the registered limit (one env step = one gait cycle)
   kwargs: {}
 # Table I: the four trajectory genes and their bounds (m)

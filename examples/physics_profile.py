@@ -4,7 +4,7 @@
 
 Three models, each stepped from Python with its controls recorded or drawn beforehand:
 
-- HUNTER on slope 1: the default gait's episode of ``HunterSlope-v0`` replayed open loop (the
+- HUNTER on slope 1: the default gait's episode of ``HunterSlope-v1`` replayed open loop (the
   recorded ``ctrl`` of every control step, as ``evolve bench``'s limit);
 - Gymnasium's Ant-v5 model (``ant.xml``, shipped with gymnasium), seeded random controls at 0.3
   of the range held for its frame skip of 5;
@@ -55,7 +55,7 @@ def hunter(steps: int):
     from hunter_env.interface.actions import default_action
     from hunter_env.tools import timing
 
-    recording = timing.record_episode("HunterSlope-v0", 0, default_action())
+    recording = timing.record_episode("HunterSlope-v1", 0, default_action())
     workload = timing.Workload(recording)
     sim = workload._reset()
     ctrls = np.repeat(recording.ctrl, sim.nsub, axis=0)[:steps]

@@ -1,4 +1,4 @@
-"""PPO on HunterSlope-v0 with the robust run's randomization, judged like the GA's gait.
+"""PPO on HunterSlope-v1 with the robust run's randomization, judged like the GA's gait.
 
     pip install -e ".[rl]"          # stable-baselines3 and torch (CPU is enough)
     python examples/ppo_slope.py --minutes 30 --out runs/ppo
@@ -46,7 +46,7 @@ from evolve.evaluation.policy import Policy, SB3Policy
 from evolve.records.atomicio import write_json
 from evolve.records.provenance import versions
 
-ENV_ID = "HunterSlope-v0"
+ENV_ID = "HunterSlope-v1"
 #: the env's learning modes (HunterEnv's manual); the judge runs the policy with the first two
 POLICY_ENV = {"observation_mode": "cycle", "action_mode": "normalized"}
 TRAIN_ENV = {**POLICY_ENV, "reward_mode": "progress"}

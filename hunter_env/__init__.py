@@ -1,7 +1,7 @@
 """HUNTER trotting on flat ground and slopes: MuJoCo model, the paper's controller, Gymnasium envs.
 
 Importing this package registers the Gymnasium ids below and nothing more (no model is built and
-MuJoCo is not imported until an env is made). ``gym.make("hunter_env:HunterSlope-v0")`` imports
+MuJoCo is not imported until an env is made). ``gym.make("hunter_env:HunterSlope-v1")`` imports
 it for you. The entry point is :class:`hunter_env.env.HunterEnv`, whose docstring is the manual.
 
 The module map, one tier a line, lowest first; a module imports only from its own tier or below,
@@ -23,24 +23,28 @@ never from a sibling of its tier, and the imports have no cycle, function-local 
                   checks, time arithmetic, and the compiled helpers (numba, fastmath, the C step,
                   array layouts) everything above uses
 
-The episode limits (one step = one gait cycle by default) are the env's own, by its course
-(``hunter_env.interface.arguments.course_episode_steps``), so no TimeLimit is registered and a
-course given as an argument gets its own: about twice the cycles the paper's gait needs to reach
-the goal at no slip, where a cycle advances 2 l_f = 0.164 m whatever the period, plus the start-up
-ramp, rounded up to ten: slope1 3.7 m to go = 22.6 cycles -> 50; slope2 5.2 m = 31.7 cycles -> 70;
-flat 4.7 m = 28.7 cycles -> 60.
+The episode limits are the env's own, by its course, in simulated seconds
+(``hunter_env.interface.arguments.course_time_limit_s``), so no TimeLimit is registered and a
+course given as an argument gets its own: its distance from the start to the goal at a slow
+0.05 m/s (a quarter of the default gait's speed) plus the start-up ramp, rounded up to ten
+seconds: slope1 3.7 m to go -> 80 s; slope2 5.2 m -> 110 s; flat 4.7 m -> 100 s. An episode that
+stops getting anywhere ends sooner (the manual's Episode End).
+
+The ids are versioned as Gymnasium's: the dynamics of the ``-v0`` ids changed without a new
+version, so they are gone, and ``gym.make("HunterSlope-v0")`` raises Gymnasium's
+``DeprecatedEnv`` naming ``HunterSlope-v1`` (the manual's Version History says what changed).
 """
 
 from gymnasium.envs.registration import register
 
-#: id -> (course, the env's episode limit in steps)
+#: id -> (course, the env's time limit in simulated seconds)
 ENV_IDS = {
-    "HunterSlope-v0": ("slope1", 50),
-    "HunterCourse-v0": ("slope2", 70),
-    "HunterFlat-v0": ("flat", 60),
+    "HunterSlope-v1": ("slope1", 80.0),
+    "HunterCourse-v1": ("slope2", 110.0),
+    "HunterFlat-v1": ("flat", 100.0),
 }
 
-for _id, (_course, _steps) in ENV_IDS.items():
+for _id, (_course, _seconds) in ENV_IDS.items():
     register(
         id=_id,
         entry_point="hunter_env.env:HunterEnv",

@@ -9,7 +9,7 @@ dm_control's layout: the simulation (``simulation.py``), the task (``task.py``),
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -29,7 +29,12 @@ from hunter_env.interface.actions import (
     normalized_action_space,
     paper_action,  # noqa: F401 - re-exported (docs/env.md)
 )
-from hunter_env.interface.arguments import EnvArguments, render_arguments
+from hunter_env.interface.arguments import (
+    STALL_DISTANCE_M,
+    STALL_WINDOW_S,
+    EnvArguments,
+    render_arguments,
+)
 from hunter_env.interface.learning import (
     CYCLE_OBS_DTYPE,
     CycleStats,
@@ -38,6 +43,7 @@ from hunter_env.interface.learning import (
 )
 from hunter_env.interface.observation import observation_bounds, observe
 from hunter_env.interface.pickling import PicklesByArguments
+from hunter_env.interface.pushes import draw_schedule
 from hunter_env.interface.randomization import randomization_draw
 from hunter_env.interface.render import FrameRenderer, HumanViewer
 from hunter_env.interface.reset_options import episode_gait
@@ -53,7 +59,7 @@ from hunter_env.names import (
 )
 from hunter_env.sim.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
 from hunter_env.task.score import ScoreParams
-from hunter_env.task.trot import FELL, REACHED_END, UNSTABLE, TrotTask
+from hunter_env.task.trot import FELL, LEFT_COURSE, REACHED_END, UNSTABLE, TrotTask
 from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams
 
 _CONTACT, _SCORE, _REWARD = ContactParams(), ScoreParams(), RewardParams()
@@ -191,36 +197,48 @@ class HunterEnv(gym.Env, PicklesByArguments):
     "monotone"; ``names.SCORE_KEYS``); the measured ``max_pitch_deg``, ``max_roll_deg``,
     ``max_yaw_deg``, ``min_velocity_m_s``, ``max_velocity_m_s`` (0.0 before the first cycle
     average; ``names.MEASURED_KEYS``); ``distance_m`` (along the course surface since reset),
-    ``stage`` (name from ``STAGES``), ``sim_unstable``, ``is_success``, ``fell`` (bools); ``gait``
-    (the Reset options as used, all three, plain floats). ``reset``'s info has no score and no
-    measured keys (no trot yet, never a score of nothing); a step's info under
-    ``reward_mode="progress"`` also has ``names.REWARD_TERMS``.
+    ``stage`` (name from ``STAGES``), ``sim_unstable``, ``is_success``, ``fell``, ``left_course``,
+    ``stalled`` (bools, Episode End); ``gait`` (the Reset options as used, all three, plain
+    floats); ``pushes``: the pushes applied so far this episode, each ``{"time_s", "duration_s",
+    "impulse_n_s", "direction_deg", "force_n"}`` as the simulation applies it (Arguments,
+    ``pushes``). ``reset``'s info has no score and no measured keys (no trot yet, never a score of
+    nothing); a step's info under ``reward_mode="progress"`` also has ``names.REWARD_TERMS``.
 
     ## Episode End
 
     Terminated, checked after every control step by the task (``env.unwrapped.task``, a
     ``TrotTask``; the step stops there at once):
 
-    - fall (``fell``): trunk centre less than 0.22 m above the terrain under it, or |roll| or
+    - fall (``fell``): trunk centre less than 0.22 m above the ground under it, or |roll| or
       |pitch| above 50 deg;
+    - left the course (``left_course``): the trunk centre more than 2 m to the side of the
+      course's centre line (the ground itself is 12 m wide: nothing falls off an edge);
     - simulation instability (``sim_unstable``): any MuJoCo warning or a non-finite state; the
       step returns the previous (finite) observation and score and reward 0;
     - success (``is_success``): the trunk passed the course's goal, 1 m onto its final segment.
 
-    Truncated: by the env itself after ``episode_steps`` env steps, by default its course's own
-    limit (no TimeLimit is registered, so ``gym.make("HunterSlope-v0", course="slope2")`` gets
-    slope2's 70; ``gym.make(..., max_episode_steps=N)`` adds a TimeLimit and the shorter limit
-    ends the episode; a longer one: ``episode_steps=N``). The limit is in gait cycles (about
-    twice those the paper's gait needs to reach the goal at no slip, where a cycle advances
-    2 l_f = 0.164 m at any period, plus the start-up ramp, rounded up to ten), so the limit holds
-    for every period of the Reset options (measured, the default action: the goal in 27 / 31
-    steps at T = 0.8 / 0.5 s on slope1, 36 / 39 on slope2, 31 / 28 on flat), divided by
-    ``cycles_per_step`` and rounded up; a course given as segments gets its own by the same rule
-    (``arguments.course_episode_steps``):
+    Truncated, by the env itself:
 
-    - ``HunterSlope-v0``: course ``slope1``, 50 steps
-    - ``HunterCourse-v0``: course ``slope2``, 70 steps
-    - ``HunterFlat-v0``: course ``flat``, 60 steps
+    - at the time limit, ``max_episode_s`` of simulated time, by default its course's own: the
+      distance from the start to the goal at a slow 0.05 m/s (a quarter of the default gait's
+      no-slip speed 2 l_f / T) plus the start-up ramp, rounded up to ten seconds
+      (``arguments.course_time_limit_s``), as whole env steps of the episode's period (rounded
+      up). Measured, the default action reaches the goal of slope1 in 23.1 / 15.5 / 30.3 s at
+      T = 0.8 / 0.5 / 1.0 s, slope2 in 29.5 / 20.1 / 38.0 s, flat in 23.6 / 13.9 / 29.7 s; the
+      slowest gait of the box (stride 0.065 m, T 1.0 s) in 41.6, 50.1 and 38.6 s;
+    - when it stalls (``stalled``): the last ``stall_window_s`` (10) seconds gained less than
+      ``stall_distance_m`` (0.1 m) along the course, counted from the end of the start-up ramp
+      and checked at the end of each step (``stall_window_s=None``: never);
+    - after ``episode_steps`` env steps, if given (the time limit then does not apply);
+      ``gym.make(..., max_episode_steps=N)`` adds a TimeLimit and the shorter limit ends the
+      episode.
+
+    No TimeLimit is registered, so ``gym.make("HunterSlope-v1", course="slope2")`` gets slope2's
+    limit and a course given as a spec its own by the same rule:
+
+    - ``HunterSlope-v1``: course ``slope1``, 80 s
+    - ``HunterCourse-v1``: course ``slope2``, 110 s
+    - ``HunterFlat-v1``: course ``flat``, 100 s
 
     ## Arguments
 
@@ -229,7 +247,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     | Argument                 | Default   | Meaning                                             |
     |--------------------------|-----------|-----------------------------------------------------|
-    | ``course``               | the id's  | "flat", "slope1", "slope2" or [(length_m, angle_deg)] |
+    | ``course``               | the id's  | a course name or spec (The world, below)            |
     | ``impedance``            | True      | admittance on the foot force, Eq (5)                |
     | ``position_control``     | True      | centre-point movement, Eq (6)-(9)                   |
     | ``variable_impedance``   | True      | yaw/roll-dependent stiffness, Eq (10)               |
@@ -255,14 +273,59 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``stability_cost_weight`` | 1.0      | "progress": cost per rad of the step's max angles   |
     | ``fall_penalty``         | 20.0      | "progress": cost of the step that falls             |
     | ``success_bonus``        | 20.0      | "progress": reward of the step that reaches the goal |
-    | ``episode_steps``        | None      | env steps before truncation; None: the course's     |
+    | ``episode_steps``        | None      | env steps before truncation; None: the time limit   |
+    | ``max_episode_s``        | None      | time limit (simulated s); None: the course's        |
+    | ``stall_window_s``       | 10.0      | stall end's window (s); None: no stall end          |
+    | ``stall_distance_m``     | 0.1       | stall end: least distance gained over the window (m) |
+    | ``pushes``               | None      | pushes on the trunk (The world, below)              |
+    | ``random_pushes``        | None      | DR: pushes at random times (The world, below)       |
     | ``render_mode``          | None      | "rgb_array" or "human"                              |
     | ``width``, ``height``    | 640, 480  | rgb_array frame size                                |
 
     Domain randomization (DR; all off by default) is drawn from the env's ``np_random`` at each
-    reset: friction and the trunk-mass scale uniform in their ranges, and every sloped
-    (non-zero-angle) segment's angle moved by a uniform draw in +-``slope_jitter_deg``; the
-    episode's draws are in ``env.unwrapped.sim.config``.
+    reset, in this order: friction and the trunk-mass scale uniform in their ranges, every
+    sloped (non-zero-angle) segment's angle moved by a uniform draw in +-``slope_jitter_deg``
+    (courses of segments), the course's own levels given as ranges and its open seed, the joint
+    noise, then the pushes; the episode's draws are in ``env.unwrapped.sim.config`` (its
+    ``course``) and ``env.unwrapped.sim.pushes``.
+
+    ## The world
+
+    ``course`` takes a name: the paper's ``flat``, ``slope1``, ``slope2`` (Fig 3), or
+    ``cross_slope`` (flat, 10 deg sideways), ``stairs`` (4 steps of 5 cm up and down) and
+    ``rough`` (2 cm bumps on flat ground); or a spec: ``[(length_m, angle_deg), ...]`` (the
+    paper's kind, angles within +-40 deg), ``[(length_m, angle_deg, lateral_deg), ...]`` (a
+    cross-slope), or a mapping with a ``kind`` (``hunter_env/world/``, one module per kind):
+
+    - ``{"kind": "cross_slope", "lateral_deg": 10, "base": "slope1"}``: every segment of a base
+      profile also tilted sideways (the ground rising toward +y, the robot's left); the robot
+      starts standing on the tilt;
+    - ``{"kind": "stairs", "rise_m": 0.04, "run_m": 0.3, "count": 1, "down": False}``: a flat
+      run-up, ``count`` steps of ``rise_m`` and ``run_m``, a landing, as many down if ``down``,
+      flat; along the course a flight counts as its pitch line;
+    - ``{"kind": "rough", "amplitude_m": 0.02, "wavelength_m": 0.5, "base": "flat", "seed":
+      None}``: a MuJoCo heightfield of smooth bumps up to ``amplitude_m`` over a base profile; a
+      ``seed`` of None draws a new pattern at each reset.
+
+    A kind's level (``lateral_deg``, ``rise_m``, ``amplitude_m``) may be a ``[low, high]`` range,
+    drawn at each reset. Sizes and counts are bounded (a bad spec raises ValueError saying what
+    is allowed). Every course is 12 m wide; its corridor, 4 m (Episode End).
+
+    ``pushes`` is a list of pushes on the trunk, each ``{"impulse_n_s", "direction_deg"}`` (deg
+    from +x toward +y: 90 pushes the robot to its left), ``"duration_ms"`` (default 100) and
+    either ``"time_s"`` (since the reset) or ``"cycle"`` and ``"phase"`` (a gait phase in
+    [0, 1) of that cycle); ``random_pushes`` is ``{"rate_hz", "impulse_n_s", "direction_deg",
+    "duration_ms", "start_s"}``, pushes at the times of a Poisson process from ``start_s``
+    (default 1 s) to the time limit. Any number may be a ``[low, high]`` range drawn at each
+    reset. A push is a constant force on the trunk's centre of mass over whole control steps, the
+    impulse over the duration rounded to control steps (at least one), applied inside the
+    compiled episode loop (``hunter_env/interface/pushes.py``); the same seed gives the same
+    pushes, bit for bit.
+
+    A randomized reset (DR, or a course or push with a range or an open seed) rebuilds the
+    MuJoCo model whenever its draw differs from the model's: edits made by hand to
+    ``env.unwrapped.sim.model`` (say its gravity) are lost then, and survive only resets that
+    draw nothing. Change the world through these arguments, which every reset honours.
 
     ## Reset options
 
@@ -298,7 +361,15 @@ class HunterEnv(gym.Env, PicklesByArguments):
 
     ## Version History
 
-    - v0: the first version (HunterSlope-v0, HunterCourse-v0, HunterFlat-v0).
+    - v1 (HunterSlope-v1, HunterCourse-v1, HunterFlat-v1): the ground is 12 m wide and leaving
+      the 4 m corridor is its own outcome (``left_course``), no longer a fall off the strip's edge;
+      the episode limit is a time limit (80, 110, 100 s) and a stalled episode ends
+      (``stalled``), where v0 cut every episode at a fixed number of gait cycles (50, 70, 60);
+      the control rate is 250 Hz, the yaw control also by thrust and the stance line flat (the
+      dynamics v0's ids took on 2026-12-18 without a new version); new: course kinds
+      (cross-slope, stairs, rough ground) and pushes.
+    - v0: the first version (HunterSlope-v0, HunterCourse-v0, HunterFlat-v0); removed, its ids
+      raise Gymnasium's ``DeprecatedEnv`` naming v1.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1}
@@ -351,6 +422,11 @@ class HunterEnv(gym.Env, PicklesByArguments):
         fall_penalty: float = _REWARD.fall_penalty,
         success_bonus: float = _REWARD.success_bonus,
         episode_steps: int | None = None,
+        max_episode_s: float | None = None,
+        stall_window_s: float | None = STALL_WINDOW_S,
+        stall_distance_m: float = STALL_DISTANCE_M,
+        pushes: Sequence[Mapping[str, Any]] | None = None,
+        random_pushes: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -388,7 +464,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
             self._obs_low, self._obs_high = cycle_observation_bounds()
             self._obs_dtype = CYCLE_OBS_DTYPE
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=self._obs_dtype)
-        #: env steps before truncation (``episode_steps``; None given: the course's own)
+        #: env steps before truncation (``episode_steps``); None: from the time limit, at each
+        #: reset, for the episode's gait period
         self.episode_steps = self._args.episode_steps
         self._start_episode()
 
@@ -397,7 +474,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
         """The episode's base gait (the action is set into it), its step length and info."""
         self._gait = gait
         self._control_steps = self._args.control_steps(gait.period_s)
-        step_s = self._control_steps * float(self._args.config.control_dt)
+        self._step_s = step_s = self._control_steps * float(self._args.config.control_dt)
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / step_s}
         self._gait_info = {name: float(getattr(gait, name)) for name in GAIT_OPTION_CONTRACT.names}
 
@@ -417,10 +494,17 @@ class HunterEnv(gym.Env, PicklesByArguments):
         read-out."""
         self._return = 0.0
         self._steps = 0
+        #: the step limit of the episode (Episode End)
+        self._step_limit = self.episode_steps or math.ceil(
+            self._args.time_limit_s / self._step_s - 1e-9
+        )
+        #: (simulated s, course distance) at the start and the end of each step, for the stall end
+        self._progress: list[tuple[float, float]] = [(self.sim.time, 0.0)]
         self._action = default_action()
         if self._cycle is not None:
             self._cycle.start()
         self._obs = self._clip(self._observe())
+        self._push_records: list[dict] = []
         self._score_info = self.task.breakdown()
         self._distance = self.task.distance(self.sim)
         self._stage = STAGES[self.sim.controller.state.stage]
@@ -456,16 +540,50 @@ class HunterEnv(gym.Env, PicklesByArguments):
         )
         return total_reward(terms), terms
 
-    def _info(self, unstable: bool, success: bool, fell: bool) -> dict[str, Any]:
+    def _info(self, event: str | None, stalled: bool = False) -> dict[str, Any]:
+        now = self.sim.time + 1e-9
         return {
             **self._score_info,
             "distance_m": self._distance,
             "stage": self._stage,
-            "sim_unstable": unstable,
-            "is_success": success,
-            "fell": fell,
+            "sim_unstable": event == UNSTABLE,
+            "is_success": event == REACHED_END,
+            "fell": event == FELL,
+            "left_course": event == LEFT_COURSE,
+            "stalled": stalled,
             "gait": dict(self._gait_info),
+            "pushes": [dict(r) for r in self._push_records if r["time_s"] <= now],
         }
+
+    def _stalled(self) -> bool:
+        """Whether the last ``stall_window_s`` gained less than ``stall_distance_m`` along the
+        course, counted from the end of the start-up ramp (Episode End)."""
+        window = self._args.stall_window_s
+        if window is None:
+            return False
+        now, distance = self._progress[-1]
+        since = now - window
+        if since < self._gait.start_ramp_s - 1e-9:
+            return False
+        then = next(d for t, d in reversed(self._progress) if t <= since + 1e-9)
+        return distance - then < self._args.stall_distance_m
+
+    def _draw_pushes(self) -> None:
+        """The episode's pushes, drawn after the other randomization (``pushes``,
+        ``random_pushes``; :mod:`hunter_env.interface.pushes`), set on the simulation."""
+        args = self._args
+        if not args.pushes and args.random_pushes is None:
+            self._push_records = []
+            return
+        schedule, self._push_records = draw_schedule(
+            args.pushes,
+            args.random_pushes,
+            self.np_random,
+            float(args.config.control_dt),
+            self._gait.period_s,
+            self._step_limit * self._step_s,
+        )
+        self.sim.set_pushes(schedule)
 
     # -- Gymnasium API ----------------------------------------------------------------------
     def reset(
@@ -482,9 +600,10 @@ class HunterEnv(gym.Env, PicklesByArguments):
             self.sim.set_params(gait_of(default_action(), gait))
         self.task.initialize_episode(self.sim, self.np_random, self.reset_noise_scale)
         self._start_episode()
+        self._draw_pushes()
         if self._viewer is not None:
             self._viewer.sync(self.sim, force=True)
-        info = self._info(False, False, False)
+        info = self._info(None)
         for key in SCORE_KEYS + MEASURED_KEYS:  # no score before the first step
             del info[key]
         return self._obs.copy(), info
@@ -496,24 +615,27 @@ class HunterEnv(gym.Env, PicklesByArguments):
         if self._cycle is not None:
             self._cycle.start()
         event = loop.run(sim, self._control_steps, task)
-        unstable, fell, success = event == UNSTABLE, event == FELL, event == REACHED_END
+        unstable = event == UNSTABLE
         reward, terms = 0.0, dict.fromkeys(self._reward_terms, 0.0)
         if not unstable:
             self._action = physical
             obs, score = self._observe(), task.breakdown()
             unstable = not (np.isfinite(obs).all() and all(map(math.isfinite, score.values())))
         if unstable:
-            fell = success = False  # the state they would be judged on is not trustworthy
+            event = UNSTABLE  # a state judged on no further: not trustworthy
         else:
-            reward, terms = self._reward(score, fell, success)
+            failed, success = event in (FELL, LEFT_COURSE), event == REACHED_END
+            reward, terms = self._reward(score, failed, success)
             self._return += reward
             self._obs = self._clip(obs)
             self._score_info, self._distance = score, task.distance(sim)
             self._stage = STAGES[sim.controller.state.stage]
         self._steps += 1
-        terminated = unstable or fell or success
-        truncated = not terminated and self._steps >= self.episode_steps
-        info = {**self._info(unstable, success, fell), **terms}
+        self._progress.append((sim.time, self._distance))
+        terminated = event is not None
+        stalled = not terminated and self._stalled()
+        truncated = not terminated and (stalled or self._steps >= self._step_limit)
+        info = {**self._info(event, stalled), **terms}
         return self._obs.copy(), reward, terminated, truncated, info
 
     # -- rendering --------------------------------------------------------------------------

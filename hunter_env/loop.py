@@ -32,6 +32,7 @@ import numpy as np
 from hunter_env.compiled import native
 from hunter_env.compiled.jit import jit
 from hunter_env.control.kernel import control_step
+from hunter_env.sim.pushes import apply_pushes
 from hunter_env.sim.sensors import Summary, read_trunk, summarize
 from hunter_env.sim.simulation import HunterSim
 from hunter_env.task.trot import EVENTS, TrotTask, task_sample
@@ -45,7 +46,8 @@ def run_episode_steps(n, mj_step, physics, t_s, sim, task, tracker, summary):
     """Up to ``n`` control steps in one compiled call, each what
     :meth:`~hunter_env.sim.simulation.HunterSim.control_step` and
     :meth:`~hunter_env.task.trot.TrotTask.on_control_step` do in Python: the controller on the
-    last read-out, ``physics.nsub`` MuJoCo steps (``mj_step`` on the ``mjModel*`` and ``mjData*``
+    last read-out, the pushes of the step (:func:`hunter_env.sim.pushes.apply_pushes`),
+    ``physics.nsub`` MuJoCo steps (``mj_step`` on the ``mjModel*`` and ``mjData*``
     of ``physics``, a :class:`~hunter_env.sim.simulation.Physics`), the read-out, the task's
     sample; stops at the first event. ``sim``: the simulation's
     :class:`~hunter_env.sim.simulation.SimArrays`; ``task``, ``tracker``: the task's arrays
@@ -61,6 +63,7 @@ def run_episode_steps(n, mj_step, physics, t_s, sim, task, tracker, summary):
     force = readout[3:]
     for i in range(n):
         control_step(c.prm, c.state, c.report, readout[0], readout[1], readout[2], force, sim.ctrl)
+        apply_pushes(sim.pushes)
         for _ in range(physics.nsub):
             mj_step(physics.model, physics.data)
             t_s += physics.timestep  # what mj_step does to data.time (checked after the loop)
@@ -70,7 +73,7 @@ def run_episode_steps(n, mj_step, physics, t_s, sim, task, tracker, summary):
             if w > 0:
                 return i + 1, -1, t_s
         code = task_sample(
-            task, tracker, t_s, False, qpos[0], qpos[2], readout[0], readout[1], readout[2]
+            task, tracker, t_s, False, qpos[0], qpos[1], qpos[2], readout[0], readout[1], readout[2]
         )
         if code != 0:
             return i + 1, code, t_s

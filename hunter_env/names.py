@@ -163,6 +163,10 @@ MEASURED_KEYS = (
     "min_velocity_m_s",
     "max_velocity_m_s",
 )
+#: how an env step ended, the bools of the env's ``info`` (HunterEnv's Episode End)
+OUTCOME_KEYS = ("sim_unstable", "is_success", "fell", "left_course", "stalled")
+#: the env's ``info`` keys besides the score's, at every reset and step (HunterEnv's Info)
+EPISODE_INFO_KEYS = ("distance_m", "stage", *OUTCOME_KEYS, "gait", "pushes")
 #: the terms of Eq (4): the total and its three parts
 FITNESS_KEYS = ("S_t", "S_theta", "S_vmin", "S_vmax")
 #: no episode scores below this on any of FITNESS_KEYS: every term of Eq (4) is >= 0

@@ -12,8 +12,8 @@ import gymnasium as gym
 import pytest
 
 import hunter_env
-from hunter_env.interface.arguments import course_episode_steps
-from hunter_env.world.terrain import Course
+from hunter_env.interface.arguments import course_time_limit_s
+from hunter_env.world.courses import make_course
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL_CARD = ROOT / "hunter_env" / "assets" / "README.md"
@@ -28,7 +28,7 @@ CROSS_REF = re.compile(
     r"(?<![\w/.-])`?((?:[\w.-]+/)*[\w.-]+\.md|README)`?,?[ \t]+\\?\"([^\"\n\\]+)\\?\""
 )
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
-DOCSTRING_LIMIT = re.compile(r"``([\w-]+)``\s*:\s*course\s+``(\w+)``\s*,\s*(\d+)\s+steps")
+DOCSTRING_LIMIT = re.compile(r"``([\w-]+)``\s*:\s*course\s+``(\w+)``\s*,\s*(\d+)\s+s\b")
 
 
 def _normalise(heading: str) -> str:
@@ -62,21 +62,21 @@ def test_docstring_step_limits_match_the_registry():
     for env_id in hunter_env.ENV_IDS:
         module, _, name = gym.spec(env_id).entry_point.partition(":")
         doc = getattr(importlib.import_module(module), name).__doc__ or ""
-        for found_id, course, steps in DOCSTRING_LIMIT.findall(doc):
-            documented[found_id] = (course, int(steps))
+        for found_id, course, seconds in DOCSTRING_LIMIT.findall(doc):
+            documented[found_id] = (course, float(seconds))
     assert documented == hunter_env.ENV_IDS, (
-        "the env docstring's lines '- ``ID``: course ``NAME``, N steps' must list exactly "
+        "the env docstring's lines '- ``ID``: course ``NAME``, N s' must list exactly "
         f"hunter_env.ENV_IDS; docstring {documented}, registry {hunter_env.ENV_IDS}"
     )
 
 
 @pytest.mark.parametrize("env_id", sorted(hunter_env.ENV_IDS))
 def test_registry_matches_env_ids(env_id):
-    # the env truncates by its course's own limit (no TimeLimit is registered), by the rule
-    course, steps = hunter_env.ENV_IDS[env_id]
+    # the env truncates by its course's own time limit (no TimeLimit is registered), by the rule
+    course, seconds = hunter_env.ENV_IDS[env_id]
     spec = gym.spec(env_id)
     assert (spec.kwargs["course"], spec.max_episode_steps) == (course, None)
-    assert course_episode_steps(Course.from_spec(course)) == steps
+    assert course_time_limit_s(make_course(course)) == seconds
 
 
 def test_cross_reference_pattern_reads_the_forms_in_use():

@@ -82,7 +82,7 @@ FIGURES = (
         "env_steps_per_s",
         "env physics steps (steps/s)",
         ",.0f",
-        "physics steps per second through ``HunterSlope-v0`` with every control on at the "
+        "physics steps per second through ``HunterSlope-v1`` with every control on at the "
         "default control rate, over whole episodes of the default gait",
     ),
     Figure("ratio", "ratio env / raw", ".3f", "env_steps_per_s / raw_steps_per_s"),
@@ -145,7 +145,7 @@ FIGURES = (
         "randomized scenarios/s, 2 workers",
         ".3f",
         "randomized-scenario episodes per second with 2 workers (the robust tuner's unit of "
-        "work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v0 with the "
+        "work): the same genomes, each on ``SCENARIOS`` scenarios of HunterSlope-v1 with the "
         "held-out randomization (:data:`evolve.evaluation.scenarios.DEFAULT_HELD_OUT_RANDOMIZE`)",
     ),
     Figure(
@@ -193,7 +193,7 @@ __doc__ += "\n".join(
 )
 
 #: the env of the limit, the split and the scenarios
-ENV_ID = "HunterSlope-v0"
+ENV_ID = "HunterSlope-v1"
 #: randomized scenarios per genome for scenarios_per_s_2
 SCENARIOS = 4
 #: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
@@ -220,7 +220,7 @@ def raw_steps_per_s(seconds: float) -> float:
 
 def env_rates(seconds: float) -> tuple[float, float]:
     """(physics steps per wall second, simulated seconds per wall second) through
-    HunterSlope-v0, whole episodes of the default gait, every control on."""
+    HunterSlope-v1, whole episodes of the default gait, every control on."""
     env = gym.make(f"hunter_env:{ENV_ID}")
     sim_dt = env.unwrapped.sim.model.opt.timestep
     action = default_action()

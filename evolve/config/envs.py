@@ -1,6 +1,6 @@
 """The env a run tunes: looked up in Gymnasium's registry, described without being built, made.
 
-An env id is a registered id ("HunterSlope-v0", registered by importing hunter_env) or
+An env id is a registered id ("HunterSlope-v1", registered by importing hunter_env) or
 "module:EnvId" for an env registered by another module. Evolve maps genes onto the env's action
 through the env's declared action contract: the registry entry point (the env class) has a
 classmethod ``action_contract()`` returning an object with ``.names``, ``.low`` and ``.high`` (the

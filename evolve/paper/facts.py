@@ -1,7 +1,7 @@
 """What the paper reports, where the report sets our numbers beside it (one home each).
 
 The gait of the paper's Sec III.E simulation (M 18 kg, K 3000 N/m, ...) is the env's
-:data:`hunter_env.names.PAPER_ACTION`; the courses are :data:`hunter_env.world.terrain.COURSES`.
+:data:`hunter_env.names.PAPER_ACTION`; the courses are :data:`hunter_env.world.profile.PROFILES`.
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from hunter_env.names import ACTION_NAMES, PAPER_ACTION
-from hunter_env.world.terrain import COURSES
+from hunter_env.world.profile import PROFILES as COURSES
 
 #: the paper's Sec II.C trajectory ("l_f is 0.75 m, h_f is 0.5 m": read as 0.075 m and 0.05 m)
 UNTUNED = {"stride_m": 0.075, "foot_height_m": 0.05}

@@ -17,27 +17,35 @@ import numpy as np
 from hunter_env import _validate as check
 from hunter_env import clock
 from hunter_env.control.gait import ControlSwitches, GaitParams
+from hunter_env.interface.pushes import PushSpec, RandomPushes, parse_pushes, parse_random_pushes
 from hunter_env.interface.randomization import episode_config
 from hunter_env.interface.rewards import RewardParams
 from hunter_env.names import ACTION_MODES, OBSERVATION_MODES, REWARD_MODES
 from hunter_env.sim.simulation import SimConfig
 from hunter_env.task.score import ScoreParams
 from hunter_env.task.trot import START_X
+from hunter_env.world.courses import make_course
+from hunter_env.world.ground import MAX_ANGLE_DEG, Course
 from hunter_env.world.model import ContactParams
-from hunter_env.world.terrain import MAX_ANGLE_DEG, Course
 
 ARG = check.ENV_ARGUMENT
+#: the slow speed along the course an episode's time limit allows for (m/s): a quarter of the
+#: default gait's no-slip speed, 2 l_f / T = 0.205 m/s
+REFERENCE_SPEED_M_S = 0.05
+#: the longest time limit (or stall window) an argument may set (s of simulated time)
+MAX_EPISODE_S = 3600.0
+MAX_STALL_M = 10.0
+#: the stall end's defaults: an episode whose last 10 s gained less than 0.1 m stops
+STALL_WINDOW_S, STALL_DISTANCE_M = 10.0, 0.1
 
 
-def course_episode_steps(course: Course, cycles_per_step: int = 1) -> int:
-    """A course's episode limit in env steps: about twice the gait cycles the default gait needs
-    from the start to the goal at no slip (a cycle advances 2 l_f), plus the start-up ramp's
-    cycles, rounded up to ten cycles, then to whole steps of ``cycles_per_step`` cycles
-    (slope1 50, slope2 70, flat 60: ``hunter_env.ENV_IDS``)."""
-    gait = GaitParams()
+def course_time_limit_s(course: Course) -> float:
+    """A course's time limit (simulated s): its distance from the start to the goal at
+    :data:`REFERENCE_SPEED_M_S`, plus the start-up ramp, rounded up to ten seconds (slope1 80,
+    slope2 110, flat 100: ``hunter_env.ENV_IDS``)."""
     to_go = float(course.arc_length(course.goal_x) - course.arc_length(START_X))
-    cycles = 2.0 * to_go / (2.0 * gait.stride_m) + gait.start_ramp_s / gait.period_s
-    return math.ceil(10 * math.ceil(cycles / 10.0) / cycles_per_step)
+    seconds = to_go / REFERENCE_SPEED_M_S + GaitParams().start_ramp_s
+    return 10.0 * math.ceil(seconds / 10.0)
 
 
 def choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
@@ -77,12 +85,21 @@ class EnvArguments:
     action_mode: str
     reward_mode: str
     reward: RewardParams
-    episode_steps: int
+    #: env steps before truncation, or None: from the time limit at each reset
+    episode_steps: int | None
+    #: the episode's time limit (simulated s)
+    time_limit_s: float
+    #: the stall end: truncate when the last ``stall_window_s`` gained less than
+    #: ``stall_distance_m`` along the course (window None: never)
+    stall_window_s: float | None
+    stall_distance_m: float
+    pushes: tuple[PushSpec, ...]
+    random_pushes: RandomPushes | None
 
     @classmethod
     def parse(cls, kwargs: Mapping[str, Any]) -> EnvArguments:
         """Check the arguments of ``HunterEnv.__init__`` (by name); ValueError on a bad one."""
-        course = check.construct(ARG, "course", Course.from_spec, course=kwargs["course"])
+        course = check.construct(ARG, "course", make_course, spec=kwargs["course"])
         if course.goal_x <= START_X:
             raise ValueError(
                 f"{ARG} course: the course is too short; its goal (x = {course.goal_x:.2f} m) "
@@ -120,7 +137,12 @@ class EnvArguments:
         for end in friction_range or ():
             check.construct(ARG, "friction_range", ContactParams, friction=end)
         jitter = check.number(ARG, "slope_jitter_deg", kwargs["slope_jitter_deg"])
-        steepest = max(abs(s.angle_deg) for s in course.segments)
+        if jitter > 0 and not hasattr(course, "with_angles"):
+            raise ValueError(
+                f"{ARG} slope_jitter_deg applies to courses of segments (profile, cross_slope), "
+                f"not to a {course.kind} course; its level is randomized by a range in its spec"
+            )
+        steepest = max((abs(s.angle_deg) for s in getattr(course, "segments", ())), default=0.0)
         if jitter > 0 and steepest + jitter > MAX_ANGLE_DEG:
             raise ValueError(
                 f"{ARG} slope_jitter_deg: {jitter:g} deg on this course's steepest segment "
@@ -141,11 +163,31 @@ class EnvArguments:
             **cls._modes(kwargs),
             reward=RewardParams(**{f.name: kwargs[f.name] for f in fields(RewardParams)}),
             episode_steps=(
-                course_episode_steps(course, cycles)
+                None
                 if kwargs["episode_steps"] is None
                 else check.integer(ARG, "episode_steps", kwargs["episode_steps"])
             ),
+            **cls._limits(kwargs, course),
+            pushes=parse_pushes(kwargs["pushes"]),
+            random_pushes=parse_random_pushes(kwargs["random_pushes"]),
         )
+
+    @staticmethod
+    def _limits(kwargs: Mapping[str, Any], course: Course) -> dict[str, Any]:
+        """The time limit and the stall end, checked."""
+        seconds = {"strict": True, "maximum": MAX_EPISODE_S, "unit": " s"}
+        limit = kwargs["max_episode_s"]
+        if limit is None:
+            limit = course_time_limit_s(course)
+        else:
+            limit = check.number(ARG, "max_episode_s", limit, **seconds)
+        window = kwargs["stall_window_s"]
+        if window is not None:
+            window = check.number(ARG, "stall_window_s", window, **seconds)
+        distance = check.number(
+            ARG, "stall_distance_m", kwargs["stall_distance_m"], maximum=MAX_STALL_M, unit=" m"
+        )
+        return {"time_limit_s": limit, "stall_window_s": window, "stall_distance_m": distance}
 
     @staticmethod
     def _modes(kwargs: Mapping[str, Any]) -> dict[str, str]:

@@ -1,7 +1,7 @@
-"""The env's domain randomization: one reset's draw (friction, trunk-mass scale, slope angles)
-from the env's ``np_random`` and the episode's :class:`~hunter_env.sim.simulation.SimConfig` made of
-it; the same draw without an env, for a seed (:func:`randomization_draw`, what a tuner chooses its
-scenarios by)."""
+"""The env's domain randomization: one reset's draw (friction, trunk-mass scale, slope angles, then
+the course's own levels and seeds) from the env's ``np_random`` and the episode's
+:class:`~hunter_env.sim.simulation.SimConfig` made of it; the same draw without an env, for a seed
+(:func:`randomization_draw`, what a tuner chooses its scenarios by)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from hunter_env.sim.simulation import SimConfig
-from hunter_env.world.terrain import Course
+from hunter_env.world.courses import make_course
+from hunter_env.world.ground import Course
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ def draw_randomization(
     j = slope_jitter_deg
     angles = tuple(
         (s.angle_deg + float(rng.uniform(-j, j)) if s.angle_deg else 0.0) if j > 0 else s.angle_deg
-        for s in course.segments
+        for s in getattr(course, "segments", ())
     )
     return RandomizationDraw(friction, scale, angles)
 
@@ -64,7 +65,7 @@ def randomization_draw(
     rng, _ = seeding.np_random(int(seed))
     return draw_randomization(
         rng,
-        Course.from_spec(course),
+        make_course(course),
         tuple(friction_range) if friction_range else None,
         tuple(trunk_mass_scale_range) if trunk_mass_scale_range else None,
         float(slope_jitter_deg),
@@ -80,7 +81,8 @@ def episode_config(
     slope_jitter_deg: float = 0.0,
 ) -> SimConfig:
     """The episode's SimConfig: ``config`` on ``course``, or with this reset's domain-randomized
-    draw from ``rng`` (:func:`draw_randomization`)."""
+    draw from ``rng`` (:func:`draw_randomization`), then the course's own draws (its levels
+    given as ranges, an open seed: :meth:`~hunter_env.world.ground.Course.realize`)."""
     cfg = config
     draw = draw_randomization(rng, course, friction_range, trunk_mass_scale_range, slope_jitter_deg)
     if draw.friction is not None:
@@ -88,9 +90,9 @@ def episode_config(
     if draw.trunk_mass_scale is not None:
         cfg = replace(cfg, trunk_mass_scale=draw.trunk_mass_scale)
     if slope_jitter_deg > 0:
-        segs = [
-            (s.length_m, angle)
-            for s, angle in zip(course.segments, draw.slope_angles_deg, strict=True)
-        ]
-        cfg = replace(cfg, course=Course(segs, name=f"{course.name}+jitter"))
+        course = course.with_angles(draw.slope_angles_deg)
+    if course.random:
+        course = course.realize(rng)
+    if course is not config.course:
+        cfg = replace(cfg, course=course)
     return cfg

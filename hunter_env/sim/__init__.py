@@ -1,4 +1,7 @@
-"""The simulation: MuJoCo physics, HUNTER's sensors and the trot controller at its own rate
-(:mod:`~hunter_env.sim.simulation`), and the read-outs from MjData
-(:mod:`~hunter_env.sim.sensors`). It knows no task.
+"""The simulation: MuJoCo physics, HUNTER's sensors and the trot controller at its own rate; it
+knows no task.
+
+    ``simulation``   the closed loop: physics, read-out and controller, one control step at a time
+    ``sensors``      the read-outs from MjData: body angles, rates, velocities, foot forces
+    ``pushes``       forces on the trunk over whole control steps, applied before their physics
 """

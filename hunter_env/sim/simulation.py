@@ -32,9 +32,10 @@ from hunter_env import clock
 from hunter_env.compiled import native
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.control.kernel import KernelArrays
+from hunter_env.sim.pushes import Push, PushArrays, apply_pushes, push_arrays
 from hunter_env.sim.sensors import HunterSensors, ReadoutArrays, trunk_readout
+from hunter_env.world.courses import make_course
 from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams, build_model
-from hunter_env.world.terrain import Course
 
 #: default control period (s): the controller runs at 250 Hz, the physics at 500 Hz (a rate real
 #: legged robots run their leg loops at; the outcome converges from 1 to 10 ms:
@@ -66,6 +67,8 @@ class SimArrays(NamedTuple):
     #: MjData's warning counters, and its ``qpos``
     warnings: np.ndarray
     qpos: np.ndarray
+    #: the episode's pushes (:func:`hunter_env.sim.pushes.apply_pushes`)
+    pushes: PushArrays
 
 
 @dataclass(frozen=True)
@@ -99,7 +102,7 @@ class HunterSim:
         self.config = config or SimConfig()
         self.nsub = self.config.substeps()
         self._control_dt = float(self.config.control_dt)
-        self.course = Course.from_spec(self.config.course)
+        self.course = make_course(self.config.course)
         self.model = build_model(
             self.course, self.config.contact, self.config.physics_dt, self.config.trunk_mass_scale
         )
@@ -182,7 +185,14 @@ class HunterSim:
         #: the read-out: roll, pitch, yaw (rad), the four foot forces along trunk z (N)
         self._readout = np.zeros(7)
         self._force = self._readout[3:]
+        self.set_pushes(())
         self.sense()
+
+    def set_pushes(self, pushes: tuple[Push, ...]) -> None:
+        """The episode's pushes on the trunk (:mod:`hunter_env.sim.pushes`), counted in control
+        steps from now; a reset clears them."""
+        self.pushes = tuple(pushes)
+        self._pushes = push_arrays(self.pushes, self.data.xfrc_applied[self.sensors.trunk])
 
     def reset(self) -> None:
         """The home keyframe as it is (:meth:`reset_context` with nothing moved)."""
@@ -245,8 +255,9 @@ class HunterSim:
         return self._qpos[:3].tolist()
 
     def height_over_terrain(self) -> float:
-        x, _, z = self._qpos[:3].tolist()
-        return z - self.course.height(x)
+        """The trunk centre's height over the ground under it (m)."""
+        x, y, z = self._qpos[:3].tolist()
+        return z - self.course.height(x, y)
 
     def warning_count(self) -> int:
         """MuJoCo warnings raised since the last reset (any kind: MuJoCo resets a diverged
@@ -272,6 +283,7 @@ class HunterSim:
         ``unstable`` on any MuJoCo warning (a non-finite state raises MuJoCo's BADQPOS /
         BADQVEL / BADQACC warnings, and MuJoCo resets a diverged state silently)."""
         d = self.data
+        apply_pushes(self._pushes)
         if not self._on_physics:
             mujoco.mj_step(self.model, d, nstep=self.nsub)
         else:  # the same steps one at a time, for the listeners at the physics rate
@@ -309,7 +321,7 @@ class HunterSim:
             int(s.trunk),
         )
         controller = self.controller.compiled_arrays(self._control_dt)
-        return SimArrays(controller, self._ctrl, readout, self._warnings, self._qpos)
+        return SimArrays(controller, self._ctrl, readout, self._warnings, self._qpos, self._pushes)
 
     def after_loop(self) -> None:
         """After a compiled loop: the read-out it left and the instability flag, as

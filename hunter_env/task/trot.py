@@ -27,7 +27,13 @@ import numpy as np
 from hunter_env.compiled.jit import jit
 from hunter_env.compiled.layout import Layout
 from hunter_env.task.score import ScoreParams, ScoreTracker, TrackerArrays, track_sample
-from hunter_env.world.terrain import Course, Profile, surface_distance, surface_height
+from hunter_env.world.ground import (
+    CORRIDOR_HALF_WIDTH_M,
+    Course,
+    GroundArrays,
+    ground_distance,
+    ground_height,
+)
 
 if TYPE_CHECKING:
     from hunter_env.sim.simulation import HunterSim
@@ -40,10 +46,10 @@ FALL_ANGLE_RAD = math.radians(50.0)
 #: the same limit in degrees, as the score reads a fall (exactly ``math.degrees(FALL_ANGLE_RAD)``)
 FALL_ANGLE_DEG = math.degrees(FALL_ANGLE_RAD)
 #: the events that end an episode (:meth:`TrotTask.event`); REACHED_END is Gymnasium's
-#: ``is_success`` in the env's info
-UNSTABLE, FELL, REACHED_END = "unstable", "fell", "reached_end"
+#: ``is_success`` in the env's info; LEFT_COURSE: the trunk left the course's corridor sideways
+UNSTABLE, FELL, REACHED_END, LEFT_COURSE = "unstable", "fell", "reached_end", "left_course"
 #: the events by the code the compiled functions return (0: the episode goes on)
-EVENTS = (None, UNSTABLE, FELL, REACHED_END)
+EVENTS = (None, UNSTABLE, FELL, REACHED_END, LEFT_COURSE)
 #: the task's constants for the compiled functions, one float64 array
 CONSTANTS = Layout("task constants")
 #: the course distance of the start (m)
@@ -52,6 +58,8 @@ K_START = CONSTANTS.slot("start_distance_m")
 K_GOAL = CONSTANTS.slot("goal_x_m")
 K_FALL_HEIGHT = CONSTANTS.slot("fall_height_m")
 K_FALL_ANGLE = CONSTANTS.slot("fall_angle_rad")
+#: the corridor's half width (m): the trunk centre beyond it has left the course
+K_CORRIDOR = CONSTANTS.slot("corridor_half_width_m")
 
 
 class TaskArrays(NamedTuple):
@@ -59,45 +67,47 @@ class TaskArrays(NamedTuple):
 
     #: layout :data:`CONSTANTS`
     constants: np.ndarray
-    #: the course's profile (the surface queries')
-    profile: Profile
+    #: the course's ground (:class:`~hunter_env.world.ground.GroundArrays`)
+    ground: GroundArrays
 
 
 # -- the task's rules, compiled (one home each: the methods below and the episode loop) ------------
 @jit
-def fallen(k, xb, zb, x, z, roll, pitch):
-    """Trunk centre (world x, z) less than the fall height over the surface through (xb, zb), or
+def fallen(k, g, x, y, z, roll, pitch):
+    """Trunk centre (world x, y, z) less than the fall height over the ground ``g`` under it, or
     |roll| or |pitch| beyond the fall angle (``k``: the task's constants, ``K_*``)."""
     return (
-        z - surface_height(xb, zb, x) < k[K_FALL_HEIGHT]
+        z - ground_height(g, x, y) < k[K_FALL_HEIGHT]
         or abs(roll) > k[K_FALL_ANGLE]
         or abs(pitch) > k[K_FALL_ANGLE]
     )
 
 
 @jit
-def event_code(k, xb, zb, unstable, x, z, roll, pitch):
-    """The episode's end in that state, checked in order: UNSTABLE (1), FELL (2), REACHED_END (3);
-    0 if none (:data:`EVENTS`)."""
+def event_code(k, g, unstable, x, y, z, roll, pitch):
+    """The episode's end in that state, checked in order: UNSTABLE (1), FELL (2), LEFT_COURSE
+    (4), REACHED_END (3); 0 if none (:data:`EVENTS`)."""
     if unstable:
         return 1
-    if fallen(k, xb, zb, x, z, roll, pitch):
+    if fallen(k, g, x, y, z, roll, pitch):
         return 2
+    if abs(y) > k[K_CORRIDOR]:
+        return 4
     if x >= k[K_GOAL]:
         return 3
     return 0
 
 
 @jit
-def task_sample(task, tracker, t_s, unstable, x, z, roll, pitch, yaw):
+def task_sample(task, tracker, t_s, unstable, x, y, z, roll, pitch, yaw):
     """The task after a control step: one score sample of the ``tracker`` (a
     :class:`~hunter_env.task.score.TrackerArrays`): the distance along the course since the
     start, the body angles; then the event code (:func:`event_code`). ``task``: a
     :class:`TaskArrays`."""
-    k, c = task.constants, task.profile
-    distance = surface_distance(c.x_breaks, c.s_breaks, c.cosines, x) - k[K_START]
+    k, g = task.constants, task.ground
+    distance = ground_distance(g, x) - k[K_START]
     track_sample(tracker.state, tracker.ring, t_s, distance, roll, pitch, yaw)
-    return event_code(k, c.x_breaks, c.z_breaks, unstable, x, z, roll, pitch)
+    return event_code(k, g, unstable, x, y, z, roll, pitch)
 
 
 class TrotTask:
@@ -132,12 +142,21 @@ class TrotTask:
         self, sim: HunterSim, rng: np.random.Generator | None = None, noise_scale: float = 0.0
     ) -> None:
         """Start an episode on ``sim``: the home pose with the trunk at world x ``start_x`` on
-        the course's surface; with ``noise_scale`` > 0, uniform noise of that size on the joint
-        angles (rad) and velocities (rad/s), drawn from ``rng``; the score window of ``sim``'s
-        gait period (its control clock's whole number of steps) and start-up ramp."""
+        the course's surface (on a cross-slope, rolled about x to stand on it); with
+        ``noise_scale`` > 0, uniform noise of that size on the joint angles (rad) and velocities
+        (rad/s), drawn from ``rng``; the score window of ``sim``'s gait period (its control
+        clock's whole number of steps) and start-up ramp."""
         with sim.reset_context() as d:
             d.qpos[0] = self.start_x
-            d.qpos[2] += float(sim.course.height(self.start_x))
+            ground = float(sim.course.height(self.start_x))
+            normal = sim.course.normal(self.start_x)
+            if normal[1] != 0.0:  # a cross-slope: the home pose rolled onto the ground
+                roll = math.atan2(-normal[1], normal[2])
+                height = float(d.qpos[2])
+                d.qpos[1] = -height * math.sin(roll)
+                d.qpos[2] = height * math.cos(roll)
+                d.qpos[3:7] = (math.cos(0.5 * roll), math.sin(0.5 * roll), 0.0, 0.0)
+            d.qpos[2] += ground
             if noise_scale > 0.0:
                 rng = rng or np.random.default_rng()
                 d.qpos[7:] += rng.uniform(-noise_scale, noise_scale, 12)  # the 12 joints
@@ -149,7 +168,8 @@ class TrotTask:
         constants = np.zeros(CONSTANTS.size)
         constants[K_START], constants[K_GOAL] = self.start_distance, self.goal_x
         constants[K_FALL_HEIGHT], constants[K_FALL_ANGLE] = FALL_HEIGHT_M, FALL_ANGLE_RAD
-        self._arrays = TaskArrays(constants, self.course.profile)
+        constants[K_CORRIDOR] = CORRIDOR_HALF_WIDTH_M
+        self._arrays = TaskArrays(constants, self.course.arrays)
         params = sim.params
         self.tracker = ScoreTracker(
             self.score, params.period_s, sim.config.control_dt, params.start_ramp_s
@@ -159,11 +179,10 @@ class TrotTask:
 
     def on_control_step(self, sim: HunterSim) -> None:
         """Listener: one score sample and the event check, after each control step."""
-        x, _, z = sim.trunk_position()
+        x, y, z = sim.trunk_position()
         roll, pitch, yaw = sim.rpy()
-        code = task_sample(
-            self._arrays, self.tracker.arrays, sim.data.time, sim.unstable, x, z, roll, pitch, yaw
-        )
+        arrays, tracker = self._arrays, self.tracker.arrays
+        code = task_sample(arrays, tracker, sim.data.time, sim.unstable, x, y, z, roll, pitch, yaw)
         self.record_event(EVENTS[code])
 
     def record_event(self, event: str | None) -> None:
@@ -182,10 +201,9 @@ class TrotTask:
     def fell(self, sim: HunterSim) -> bool:
         """Trunk centre below FALL_HEIGHT_M over the terrain, or |roll| or |pitch| beyond
         FALL_ANGLE_RAD."""
-        x, _, z = sim.trunk_position()
+        x, y, z = sim.trunk_position()
         roll, pitch, _ = sim.rpy()
-        k, c = self._arrays
-        return bool(fallen(k, c.x_breaks, c.z_breaks, x, z, roll, pitch))
+        return bool(fallen(*self._arrays, x, y, z, roll, pitch))
 
     def reached_end(self, sim: HunterSim) -> bool:
         """The trunk passed the course's goal."""
@@ -194,10 +212,9 @@ class TrotTask:
     def event(self, sim: HunterSim) -> str | None:
         """What ends an episode in ``sim``'s state now: UNSTABLE, FELL, REACHED_END, or None
         (checked in that order: ``sim.unstable``, :meth:`fell`, :meth:`reached_end`)."""
-        x, _, z = sim.trunk_position()
+        x, y, z = sim.trunk_position()
         roll, pitch, _ = sim.rpy()
-        k, c = self._arrays
-        return EVENTS[event_code(k, c.x_breaks, c.z_breaks, sim.unstable, x, z, roll, pitch)]
+        return EVENTS[event_code(*self._arrays, sim.unstable, x, y, z, roll, pitch)]
 
     def distance(self, sim: HunterSim) -> float:
         """Distance travelled along the course surface since the start (m)."""

@@ -21,7 +21,7 @@ from hunter_env import loop
 from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.sim.simulation import HunterSim, SimConfig
 from hunter_env.task.trot import FELL, TrotTask
-from hunter_env.world.terrain import COURSES
+from hunter_env.world.courses import names as course_names
 
 
 def run(sim: HunterSim, task: TrotTask, seconds: float, viewer=None) -> dict:
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    ap.add_argument("--course", default="slope1", choices=sorted(COURSES))
+    ap.add_argument("--course", default="slope1", choices=course_names())
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--no-impedance", action="store_true")
     ap.add_argument("--no-position-control", action="store_true")

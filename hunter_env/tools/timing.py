@@ -61,7 +61,7 @@ class _CtrlRecorder:
 
 
 def record_episode(
-    env_id: str = "HunterSlope-v0", seed: int = 0, action: np.ndarray | None = None
+    env_id: str = "HunterSlope-v1", seed: int = 0, action: np.ndarray | None = None
 ) -> Recording:
     """Run one whole episode of ``env_id`` (default gait unless ``action``) and record it."""
     action = default_action() if action is None else np.asarray(action, dtype=np.float64)

@@ -24,7 +24,8 @@ import mujoco
 
 from hunter_env import _validate as check
 from hunter_env.names import LEGS
-from hunter_env.world.terrain import Course
+from hunter_env.world.courses import make_course
+from hunter_env.world.ground import Course
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 ROBOT_XML = ASSETS / "hunter.xml"
@@ -113,7 +114,7 @@ class ContactParams:
 class ModelConfig:
     """Everything that changes the compiled MuJoCo model."""
 
-    course: tuple = ((8.0, 0.0),)
+    course: Course
     contact: ContactParams = field(default_factory=ContactParams)
     timestep: float = DEFAULT_TIMESTEP
     trunk_mass_scale: float = 1.0
@@ -145,38 +146,62 @@ def build_spec(
         trunk.mass *= trunk_mass_scale
         trunk.inertia = [v * trunk_mass_scale for v in trunk.inertia]
 
-    for box in course.box_geoms():
-        geom = spec.worldbody.add_geom(
-            name=box["name"],
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=box["size"],
-            pos=box["pos"],
-            quat=[math.cos(-0.5 * box["angle_rad"]), 0.0, math.sin(-0.5 * box["angle_rad"]), 0.0],
-            contype=0,
-            conaffinity=1,
-            condim=3,
-            material="ground",
-        )
-        _apply_contact(geom, contact)
+    for g in course.geoms():
+        add_ground_geom(spec, g, contact)
     return spec
+
+
+def add_ground_geom(spec: mujoco.MjSpec, g: dict, contact: ContactParams) -> None:
+    """One of a course's ground geoms (:meth:`hunter_env.world.ground.Course.geoms`) into
+    ``spec``: a box (its top face's pose), a convex mesh (its corners in world coordinates) or a
+    heightfield (its node heights in [0, 1] over its range), with the ground's contact and look;
+    the ground collides with the robot, not with itself."""
+    common = {"name": g["name"], "contype": 0, "conaffinity": 1, "condim": 3, "material": "ground"}
+    if g["type"] == "box":
+        half = -0.5 * g["angle_rad"]
+        geom = spec.worldbody.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=g["size"],
+            pos=g["pos"],
+            quat=[math.cos(half), 0.0, math.sin(half), 0.0],
+            **common,
+        )
+    elif g["type"] == "mesh":
+        spec.add_mesh(name=g["name"], uservert=g["vertices"].ravel().tolist())
+        geom = spec.worldbody.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_MESH, meshname=g["name"], **common
+        )
+    else:
+        rows, cols = g["data"].shape
+        spec.add_hfield(
+            name=g["name"],
+            nrow=rows,
+            ncol=cols,
+            size=g["size"],
+            userdata=g["data"].ravel().tolist(),
+        )
+        geom = spec.worldbody.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=g["name"], pos=g["pos"], **common
+        )
+    _apply_contact(geom, contact)
 
 
 @lru_cache(maxsize=16)
 def _compile_cached(config: ModelConfig) -> mujoco.MjModel:
-    course = Course(config.course)
-    return build_spec(course, config.contact, config.timestep, config.trunk_mass_scale).compile()
+    spec = build_spec(config.course, config.contact, config.timestep, config.trunk_mass_scale)
+    return spec.compile()
 
 
 def build_model(
-    course: Course | str | list = "flat",
+    course: Course | str | list | dict = "flat",
     contact: ContactParams | None = None,
     timestep: float = DEFAULT_TIMESTEP,
     trunk_mass_scale: float = 1.0,
 ) -> mujoco.MjModel:
-    """A compiled model of HUNTER on ``course``; a fresh copy each call (safe to mutate)."""
-    course = Course.from_spec(course)
+    """A compiled model of HUNTER on ``course`` (a Course or its spec,
+    :func:`hunter_env.world.courses.make_course`); a fresh copy each call (safe to mutate)."""
     config = ModelConfig(
-        course=tuple((s.length_m, s.angle_deg) for s in course.segments),
+        course=make_course(course),
         contact=contact or ContactParams(),
         timestep=float(timestep),
         trunk_mass_scale=float(trunk_mass_scale),

@@ -107,12 +107,12 @@ def test_an_env_id_naming_a_module_imports_nothing(fake_run, tmp_path, capsys, m
     assert err[1] == (
         f"  - {path}: env.id: 'planted_module_21:X' names the module 'planted_module_21', which "
         "evolve does not import for a file (only a module already imported may register an env "
-        "named in a file); registered Hunter envs: HunterCourse-v0, HunterFlat-v0, HunterSlope-v0"
+        "named in a file); registered Hunter envs: HunterCourse-v1, HunterFlat-v1, HunterSlope-v1"
     )
     assert not marker.exists() and "planted_module_21" not in sys.modules
     # a registered env under a module not imported: refused the same (the workers would import it)
     run_dir, path = edited(
-        fake_run, tmp_path / "b", lambda d: d["env"].update(id="planted_module_21:HunterSlope-v0")
+        fake_run, tmp_path / "b", lambda d: d["env"].update(id="planted_module_21:HunterSlope-v1")
     )
     assert errors(capsys, "replay", run_dir)[0] == 2 and not marker.exists()
 

@@ -69,5 +69,5 @@ def test_evolve_run_smoke_by_name_from_another_directory(tmp_path):
     proc = run_evolve("run", "smoke", "--out", out, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     best = json.loads((out / "best.json").read_text())
-    assert best["run"] == "smoke" and best["env"]["id"] == "HunterSlope-v0"
+    assert best["run"] == "smoke" and best["env"]["id"] == "HunterSlope-v1"
     assert (out / "fitness.png").is_file()

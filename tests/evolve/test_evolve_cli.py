@@ -1,5 +1,5 @@
 """`evolve` end to end, started the way a user starts it (the console script, in a subprocess), on
-the real HunterSlope-v0 with configs/smoke.yaml: every output written; the same results with 1 or
+the real HunterSlope-v1 with configs/smoke.yaml: every output written; the same results with 1 or
 2 workers, under fork or spawn, after a SIGKILLed worker, after a SIGKILLed run and `evolve
 resume`; replay reproduces the best fitness; show, --help, exit codes; no command unpickles a
 planted checkpoint."""

@@ -167,7 +167,7 @@ def test_yaml_traps_do_not_reach_the_ga_or_the_env_as_strings(tmp_path):
     text = (REPO / "configs" / "smoke.yaml").read_text()
     text = text.replace("crossover_prob: 0.9", "crossover_prob: 9e-1")
     text = text.replace("kwargs: {}", "kwargs: {noise: 1e-3}")
-    text = text.replace("HunterSlope-v0", "evolve_fake_env:FakeHunter-v0")
+    text = text.replace("HunterSlope-v1", "evolve_fake_env:FakeHunter-v0")
     path = tmp_path / "traps.yaml"
     path.write_text(text)
     config = load_config(path)
@@ -217,7 +217,7 @@ def test_fingerprint_ignores_how_a_run_executes_but_not_what_it_computes():
 
 def test_shipped_configs_are_valid_and_match_table_1():
     yaw = load_config(REPO / "configs" / "yaw.yaml")
-    assert yaw.env.id == "HunterSlope-v0" and yaw.fitness == "S_t" and yaw.workers == 2
+    assert yaw.env.id == "HunterSlope-v1" and yaw.fitness == "S_t" and yaw.workers == 2
     assert (yaw.ga.generations, yaw.ga.population) == (30, 16)
     # Table I: crossover 0.9 per pair; mutation 0.1 per gene, every offspring going through it
     assert (yaw.ga.crossover_prob, yaw.ga.mutation_prob, yaw.ga.gene_mutation_prob) == (
@@ -233,11 +233,11 @@ def test_shipped_configs_are_valid_and_match_table_1():
     }
     assert yaw.fixed == {"mass_kg": 18.0, "stiffness_n_per_m": 3000.0}
     imp = load_config(REPO / "configs" / "impedance.yaml")
-    assert imp.env.id == "HunterFlat-v0" and imp.fitness == "S_theta"
+    assert imp.env.id == "HunterFlat-v1" and imp.fitness == "S_theta"
     assert imp.genes["mass_kg"].low < 18.43 < imp.genes["mass_kg"].high
     assert imp.genes["stiffness_n_per_m"].low < 2857.54 < imp.genes["stiffness_n_per_m"].high
     course = load_config(REPO / "configs" / "course.yaml")
-    assert course.env.id == "HunterCourse-v0" and course.genes == yaw.genes
+    assert course.env.id == "HunterCourse-v1" and course.genes == yaw.genes
     smoke = load_config(REPO / "configs" / "smoke.yaml")
     assert smoke.ga.population * smoke.ga.generations <= 8 and smoke.env.max_episode_steps <= 3
 
@@ -321,7 +321,7 @@ def test_an_env_without_a_gait_option_contract_takes_no_gait_genes():
 @requires_real_env
 def test_hunter_env_gait_genes_use_its_bounds():
     raw = fake_config(
-        env={"id": "HunterSlope-v0"}, genes={"gait.period_s": {"low": 0.4, "high": 0.9}}
+        env={"id": "HunterSlope-v1"}, genes={"gait.period_s": {"low": 0.4, "high": 0.9}}
     )
     raw["genes"] = {**fake_config()["genes"], **raw["genes"]}
     assert issues_of(raw) == {

@@ -93,7 +93,7 @@ def test_the_real_env_declares_its_contract():
     from hunter_env.env import HunterEnv
     from hunter_env.names import ACTION_HIGH, ACTION_LOW, ACTION_NAMES
 
-    for env_id in ("HunterSlope-v0", "HunterFlat-v0", "HunterCourse-v0"):
+    for env_id in ("HunterSlope-v1", "HunterFlat-v1", "HunterCourse-v1"):
         info = env_info(env_id)
         assert (info.action_names, info.low, info.high) == tuple(HunterEnv.action_contract())
         assert info.action_names == ACTION_NAMES

@@ -127,11 +127,11 @@ def test_bad_input_exits_2_naming_the_file(tmp_path, capsys):
     assert cli.main(["evaluate", str(tmp_path)]) == 2
     assert f"{tmp_path / 'best.json'}: no such file" in capsys.readouterr().err
     damaged = tmp_path / "best.json"
-    damaged.write_text('{"env": {"id": "HunterSlope-v0"}, "action": ')
+    damaged.write_text('{"env": {"id": "HunterSlope-v1"}, "action": ')
     assert cli.main(["evaluate", str(damaged)]) == 2
     err = capsys.readouterr().err
     assert f"{damaged}: not a best.json of evolve, not valid JSON (truncated?)" in err
-    damaged.write_text('{"env": {"id": "HunterSlope-v0"}}')
+    damaged.write_text('{"env": {"id": "HunterSlope-v1"}}')
     assert cli.main(["evaluate", str(damaged)]) == 2
     assert f"{damaged}: action: required key is missing" in capsys.readouterr().err
 
@@ -143,10 +143,10 @@ def test_an_unknown_course_is_bad_input(k2_run, capsys):
 
 @pytest.fixture(scope="module")
 def real_run(tmp_path_factory):
-    """A one-generation run of 2 individuals on HunterSlope-v0, 2-cycle episodes."""
+    """A one-generation run of 2 individuals on HunterSlope-v1, 2-cycle episodes."""
     config = validate_config(
         fake_config(
-            env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
+            env={"id": "HunterSlope-v1", "max_episode_steps": 2, "kwargs": {}},
             ga={"generations": 1, "population": 2, "tournament_size": 2, "hall_of_fame": 1},
         )
     )
@@ -206,7 +206,7 @@ def test_an_sb3_model_file_is_judged_from_the_command_line(real_run, tmp_path, c
     import gymnasium as gym
 
     learning = {"observation_mode": "cycle", "action_mode": "normalized"}
-    model = sb3.PPO("MlpPolicy", gym.make("HunterFlat-v0", **learning), n_steps=8, batch_size=8)
+    model = sb3.PPO("MlpPolicy", gym.make("HunterFlat-v1", **learning), n_steps=8, batch_size=8)
     model.save(tmp_path / "model.zip")
     run_dir = real_run
     result = evaluate_json(

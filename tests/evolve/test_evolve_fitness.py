@@ -104,7 +104,7 @@ def test_a_process_builds_its_env_once_per_spec():
 @requires_real_env
 def test_real_env_a_deterministic_episode():
     config = validate_config(
-        fake_config(env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}})
+        fake_config(env={"id": "HunterSlope-v1", "max_episode_steps": 2, "kwargs": {}})
     )
     spec = EvalSpec.from_config(config)
     a = evaluate(spec, GENES)

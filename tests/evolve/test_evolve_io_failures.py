@@ -345,7 +345,7 @@ def test_the_meter_shows_done_elapsed_and_left_at_most_every_every_s_and_the_end
 def test_a_replay_shows_its_progress_in_simulated_seconds_up_to_its_limit(tmp_path, monkeypatch):
     monkeypatch.setattr(replay_module, "PROGRESS_EVERY_S", 0.0)  # every control step
     best = {
-        "env": {"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
+        "env": {"id": "HunterSlope-v1", "max_episode_steps": 2, "kwargs": {}},
         "action": dict(zip(ACTION_NAMES, map(float, default_action()), strict=True)),
         "reset_seed": 3,
         "fitness_key": "S_t",

@@ -585,7 +585,7 @@ def test_the_float32_action_space_changes_no_result_of_a_run(tmp_path, capsys, m
 def test_run_episode_steps_the_env_with_the_float64_action(monkeypatch):
     import hunter_env.env
 
-    env = gym.make("HunterSlope-v0", max_episode_steps=2)
+    env = gym.make("HunterSlope-v1", max_episode_steps=2)
     assert env.action_space.dtype == np.float32
     seen = []
     step = hunter_env.env.HunterEnv.step

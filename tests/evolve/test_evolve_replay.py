@@ -19,14 +19,14 @@ pytestmark = pytest.mark.slow
 
 def best_json(steps: int = 6) -> dict:
     action = [float(v) for v in default_action()]
-    env = make_env("HunterSlope-v0", {}, steps)
+    env = make_env("HunterSlope-v1", {}, steps)
     try:
         plain = run_episode(env, action, 3, "S_t", -1.0)
         control_dt = env.unwrapped.sim.config.control_dt
     finally:
         env.close()
     return {
-        "env": {"id": "HunterSlope-v0", "max_episode_steps": steps, "kwargs": {}},
+        "env": {"id": "HunterSlope-v1", "max_episode_steps": steps, "kwargs": {}},
         "action": dict(zip(ACTION_NAMES, action, strict=True)),
         "reset_seed": 3,
         "fitness_key": "S_t",
@@ -62,7 +62,7 @@ def test_the_replay_of_a_run_over_scenarios_is_its_scenario_0(tmp_path):
     (its course, randomization, seed and the gait options) and gets its recorded fitness."""
     config = validate_config(
         fake_config(
-            env={"id": "HunterSlope-v0", "max_episode_steps": 3, "kwargs": {}},
+            env={"id": "HunterSlope-v1", "max_episode_steps": 3, "kwargs": {}},
             genes={**fake_config()["genes"], "gait.period_s": {"low": 0.6, "high": 0.9}},
             fixed={**fake_config()["fixed"], "gait.gamma": 3.5},
             evaluation={

@@ -97,13 +97,14 @@ def test_scenarios_cycle_the_courses_and_carry_the_randomization():
 
 def test_a_course_gets_its_own_time_limit():
     # hunter_env registers no TimeLimit: its env truncates by its course's own limit
-    assert episode_limit("HunterSlope-v0", "slope2", None) is None
-    assert make_env("HunterSlope-v0", {"course": "slope2"}).unwrapped.episode_steps == 70
+    assert episode_limit("HunterSlope-v1", "slope2", None) is None
+    env = make_env("HunterSlope-v1", {"course": "slope2"}).unwrapped
+    assert env.episode_steps is None and env._args.time_limit_s == 110.0
     # a configured limit holds, longer than the course's too
-    assert make_env("HunterSlope-v0", {}, 80).unwrapped.episode_steps == 80
-    assert episode_limit("HunterSlope-v0", "slope2", 7) == 7
-    assert episode_limit("HunterSlope-v0", None, None) is None
-    assert own_course("HunterCourse-v0", {}) == "slope2"
+    assert make_env("HunterSlope-v1", {}, 120).unwrapped.episode_steps == 120
+    assert episode_limit("HunterSlope-v1", "slope2", 7) == 7
+    assert episode_limit("HunterSlope-v1", None, None) is None
+    assert own_course("HunterCourse-v1", {}) == "slope2"
 
 
 # -- aggregation, outcomes -------------------------------------------------------------------------
@@ -182,7 +183,7 @@ def test_evaluation_against_the_env():
     with pytest.raises(ConfigError, match=r"evaluation\.randomize: gym\.make.*slope_jitter_deg"):
         validate_config(
             fake_config(
-                env={"id": "HunterSlope-v0", "max_episode_steps": 1},
+                env={"id": "HunterSlope-v1", "max_episode_steps": 1},
                 evaluation={"randomize": {"slope_jitter_deg": 80.0}},
             ),
             probe=True,
@@ -338,7 +339,7 @@ def test_a_k_3_run_on_dask_is_the_same(tmp_path, k3_run):
 @requires_real_env
 def test_real_env_k_2_randomized_episodes_are_deterministic():
     spec = spec_for(
-        env={"id": "HunterSlope-v0", "max_episode_steps": 2, "kwargs": {}},
+        env={"id": "HunterSlope-v1", "max_episode_steps": 2, "kwargs": {}},
         evaluation={"scenarios": 2, "randomize": RANDOMIZE},
     )
     a, b = evaluate(spec, GENES), evaluate(spec, GENES)
@@ -402,7 +403,7 @@ def test_choose_takes_the_nearest_candidate_to_each_target_once():
 def stratified(k: int, seed: int = 1, **evaluation):
     return validate_config(
         fake_config(
-            env={"id": "HunterSlope-v0"},
+            env={"id": "HunterSlope-v1"},
             seed=seed,
             evaluation={
                 "scenarios": k,
@@ -424,7 +425,7 @@ def test_the_draw_function_is_what_a_real_reset_draws():
     dr = {k: v for k, v in RANDOMIZE.items() if k != "reset_noise_scale"}
     for course in ("slope1", "slope2"):
         env = workers.env_for(
-            scenarios.make_scenarios("HunterSlope-v0", {}, 1, RANDOMIZE, [course], [0])[0]
+            scenarios.make_scenarios("HunterSlope-v1", {}, 1, RANDOMIZE, [course], [0])[0]
         )
         for seed in (0, 17, 3384515731, 2**32 + 5):
             env.reset(seed=seed)

@@ -48,7 +48,7 @@ def test_format_score_leaves_out_missing_terms():
 
 def test_summary_of_an_unfinished_run(tmp_path):
     (tmp_path / "config.yaml").write_text(
-        "env: {id: HunterSlope-v0}\nfitness: S_t\nseed: 3\nga: {generations: 5}\n"
+        "env: {id: HunterSlope-v1}\nfitness: S_t\nseed: 3\nga: {generations: 5}\n"
     )
     (tmp_path / "logbook.csv").write_text(
         "gen,evals,reused,failed,min,mean,max,std,best_stride_m,wall_s,evals_per_s\n"
@@ -69,7 +69,7 @@ def test_summary_of_an_unfinished_run(tmp_path):
     )
     lines = summary(tmp_path).splitlines()
     assert lines[0] == (
-        f"run {tmp_path}: HunterSlope-v0, fitness S_t, seed 3, 2/5 generations, "
+        f"run {tmp_path}: HunterSlope-v1, fitness S_t, seed 3, 2/5 generations, "
         f"incomplete (resume with: evolve resume {tmp_path})"
     )
     assert "8 evaluations in 4.0 s of generations (2.00 evals/s)" in lines

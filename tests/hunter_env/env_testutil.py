@@ -4,16 +4,22 @@ import gymnasium as gym
 import numpy as np
 
 import hunter_env  # noqa: F401 - registers the ids
-from hunter_env.names import ACTION_HIGH, ACTION_LOW, MEASURED_KEYS, SCORE_KEYS
+from hunter_env.names import (
+    ACTION_HIGH,
+    ACTION_LOW,
+    EPISODE_INFO_KEYS,
+    MEASURED_KEYS,
+    SCORE_KEYS,
+)
 from hunter_env.sim.sensors import forces_along
 
-IDS = {"HunterSlope-v0": "slope1", "HunterCourse-v0": "slope2", "HunterFlat-v0": "flat"}
+IDS = {"HunterSlope-v1": "slope1", "HunterCourse-v1": "slope2", "HunterFlat-v1": "flat"}
 #: the info keys of a reset, and of a step
-RESET_INFO_KEYS = {"distance_m", "stage", "sim_unstable", "is_success", "fell"}
+RESET_INFO_KEYS = set(EPISODE_INFO_KEYS) - {"gait"}
 INFO_KEYS = set(SCORE_KEYS) | set(MEASURED_KEYS) | RESET_INFO_KEYS
 
 
-def make(env_id="HunterSlope-v0", steps=4, **kwargs):
+def make(env_id="HunterSlope-v1", steps=4, **kwargs):
     return gym.make(env_id, max_episode_steps=steps, **kwargs)
 
 

@@ -49,8 +49,17 @@ def test_registered_with_course_and_time_limit(env_id, course):
     spec = gym.spec(env_id)
     assert spec.kwargs == {"course": course}
     assert spec.max_episode_steps is None  # the env truncates by its course's own limit
-    assert HunterEnv(course).episode_steps == hunter_env.ENV_IDS[env_id][1] >= 50
+    env = HunterEnv(course)
+    assert env.episode_steps is None  # the time limit decides, at each reset
+    assert env._args.time_limit_s == hunter_env.ENV_IDS[env_id][1] >= 80.0
     assert spec.entry_point == "hunter_env.env:HunterEnv"
+
+
+@pytest.mark.parametrize("env_id", sorted(IDS))
+def test_a_v0_id_names_its_v1(env_id):
+    old = env_id.replace("-v1", "-v0")
+    with pytest.warns(DeprecationWarning), pytest.raises(gym.error.DeprecatedEnv, match=env_id):
+        gym.make(old)
 
 
 def python(code):
@@ -62,17 +71,17 @@ def python(code):
 def test_import_is_light():
     # registering the ids neither imports MuJoCo nor the env module (so builds no model)
     assert python(
-        "import sys, hunter_env, gymnasium as gym; print(gym.spec('HunterFlat-v0').id,"
+        "import sys, hunter_env, gymnasium as gym; print(gym.spec('HunterFlat-v1').id,"
         " 'mujoco' in sys.modules, 'hunter_env.env' in sys.modules)"
-    ) == ["HunterFlat-v0", "False", "False"]
+    ) == ["HunterFlat-v1", "False", "False"]
 
 
 def test_make_with_module_prefix_without_importing_first():
     assert python(
-        "import gymnasium as gym; env = gym.make('hunter_env:HunterSlope-v0'); "
+        "import gymnasium as gym; env = gym.make('hunter_env:HunterSlope-v1'); "
         "print(type(env.unwrapped).__name__, env.unwrapped.sim.course.name, "
-        "env.unwrapped.episode_steps)"
-    ) == ["HunterEnv", "slope1", "50"]
+        "env.unwrapped._args.time_limit_s)"
+    ) == ["HunterEnv", "slope1", "80.0"]
 
 
 # -- spaces ---------------------------------------------------------------------------------------
@@ -127,7 +136,7 @@ def test_action_contract_is_the_action_space():
     np.testing.assert_allclose(box.high, contract.high, rtol=1e-7)
     assert contract.names == ACTION_NAMES and len(contract.names) == box.shape[0]
     # the registry's entry point answers it (how evolve reads it)
-    entry = gym.spec("HunterSlope-v0").entry_point
+    entry = gym.spec("HunterSlope-v1").entry_point
     module, _, attr = entry.partition(":")
     assert getattr(sys.modules[module], attr).action_contract() == contract
 
@@ -271,7 +280,7 @@ def test_env_pickles_and_the_copy_behaves_the_same():
 
 def test_async_vector_env_with_two_envs_steps():
     envs = gym.make_vec(
-        "hunter_env:HunterFlat-v0", num_envs=2, vectorization_mode="async", max_episode_steps=2
+        "hunter_env:HunterFlat-v1", num_envs=2, vectorization_mode="async", max_episode_steps=2
     )
     try:
         obs, info = envs.reset(seed=[1, 2])

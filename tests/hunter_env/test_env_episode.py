@@ -17,7 +17,7 @@ from hunter_env.names import ACTION_HIGH, ACTION_LOW, ACTION_NAMES, SCORE_KEYS, 
 
 # -- reward and info ----------------------------------------------------------------------------
 def test_return_equals_the_final_score():
-    env = make("HunterCourse-v0", steps=8)
+    env = make("HunterCourse-v1", steps=8)
     obs, rewards, infos, _ = run(env, [default_action()] * 8, seed=0)
     ret = 0.0
     for r in rewards:
@@ -40,7 +40,7 @@ def test_return_equals_the_final_score():
 
 def test_one_step_is_cycles_per_step_gait_periods():
     for cycles in (1, 2):
-        env = make("HunterFlat-v0", cycles_per_step=cycles)
+        env = make("HunterFlat-v1", cycles_per_step=cycles)
         env.reset(seed=0)
         _, _, term, trunc, _ = env.step(default_action())
         sim = env.unwrapped.sim
@@ -50,7 +50,7 @@ def test_one_step_is_cycles_per_step_gait_periods():
 
 
 def test_time_limit_truncates():
-    env = make("HunterFlat-v0", steps=1)
+    env = make("HunterFlat-v1", steps=1)
     env.reset(seed=0)
     _, _, term, trunc, info = env.step(default_action())
     assert (term, trunc) == (False, True)
@@ -158,7 +158,7 @@ def test_reaching_the_goal_terminates_with_success():
 )
 def test_bad_arguments_raise_at_make(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        gym.make("HunterSlope-v0", **kwargs)
+        gym.make("HunterSlope-v1", **kwargs)
 
 
 def test_signature_lists_the_arguments():
@@ -166,7 +166,7 @@ def test_signature_lists_the_arguments():
     names = list(inspect.signature(HunterEnv).parameters)
     assert names == list(inspect.signature(HunterEnv.__init__).parameters)[1:]
     assert names[:2] == ["course", "impedance"] and names[-3:] == ["render_mode", "width", "height"]
-    assert len(names) == 32 and "unknown" not in names
+    assert len(names) == 37 and "unknown" not in names
 
 
 def test_switches_and_damping_reach_the_controller():
@@ -192,7 +192,7 @@ def test_domain_randomization_draws_at_reset():
     assert plain.sim is sim and sim.config.contact.friction == 0.6  # off: nothing is rebuilt
 
     env = make(
-        "HunterCourse-v0",
+        "HunterCourse-v1",
         friction_range=(0.4, 0.9),
         trunk_mass_scale_range=(0.8, 1.2),
         slope_jitter_deg=3.0,

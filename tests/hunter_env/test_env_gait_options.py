@@ -50,7 +50,7 @@ def test_the_contract_is_names_py_and_builds_nothing():
     for name, low, high in zip(*contract, strict=True):
         assert low < getattr(gait, name) < high
     # the registry's entry point answers it, as for the action
-    module, _, attr = gym.spec("HunterSlope-v0").entry_point.partition(":")
+    module, _, attr = gym.spec("HunterSlope-v1").entry_point.partition(":")
     assert getattr(sys.modules[module], attr).gait_option_contract() == contract
 
 
@@ -238,7 +238,7 @@ def test_a_listener_of_the_sim_survives_a_new_period():
 
 def test_sync_vector_env_passes_the_options_to_every_env():
     envs = gym.make_vec(
-        "hunter_env:HunterFlat-v0", num_envs=2, vectorization_mode="sync", max_episode_steps=1
+        "hunter_env:HunterFlat-v1", num_envs=2, vectorization_mode="sync", max_episode_steps=1
     )
     try:
         _, info = envs.reset(seed=[1, 2], options={"gait": {"period_s": 0.6431}})

@@ -16,7 +16,7 @@ from hunter_env.interface.actions import (
     paper_action,
     to_normalized,
 )
-from hunter_env.interface.arguments import course_episode_steps
+from hunter_env.interface.arguments import course_time_limit_s
 from hunter_env.interface.learning import CycleStats, cycle_observation_bounds, goal_distance
 from hunter_env.interface.rewards import RewardParams, progress_terms, total_reward
 from hunter_env.names import (
@@ -28,7 +28,7 @@ from hunter_env.names import (
     STAGES,
 )
 from hunter_env.task.score import ScoreParams
-from hunter_env.world.terrain import Course
+from hunter_env.world.courses import make_course
 
 LEARNING = {"observation_mode": "cycle", "action_mode": "normalized", "reward_mode": "progress"}
 IDX = {name: i for i, name in enumerate(CYCLE_OBSERVATION_NAMES)}
@@ -70,8 +70,8 @@ def test_the_normalized_space_is_float32_without_a_precision_warning():
 
 
 def test_a_normalized_step_is_the_physical_step_bit_for_bit():
-    physical = gym.make("HunterFlat-v0", max_episode_steps=2)
-    normalized = gym.make("HunterFlat-v0", max_episode_steps=2, action_mode="normalized")
+    physical = gym.make("HunterFlat-v1", max_episode_steps=2)
+    normalized = gym.make("HunterFlat-v1", max_episode_steps=2, action_mode="normalized")
     assert normalized.action_space == normalized_action_space()
     u = to_normalized(paper_action())
     for a, b in ((default_action(), np.zeros(6)), (paper_action(), u)):
@@ -126,7 +126,7 @@ def test_the_cycle_observation_box_is_finite_float32():
 
 
 def test_the_cycle_observation_reads_the_step_the_score_and_the_goal():
-    env = gym.make("HunterSlope-v0", **LEARNING)
+    env = gym.make("HunterSlope-v1", **LEARNING)
     assert env.observation_space.dtype == np.float32
     obs, info = env.reset(seed=0)
     assert "S_t" not in info  # no score before the first step
@@ -157,7 +157,7 @@ def test_the_cycle_observation_reads_the_step_the_score_and_the_goal():
 
 def test_the_cycle_observation_is_deterministic():
     kwargs = {**LEARNING, "reset_noise_scale": 0.02, "friction_range": (0.5, 0.9)}
-    first, second = (gym.make("HunterFlat-v0", **kwargs) for _ in range(2))
+    first, second = (gym.make("HunterFlat-v1", **kwargs) for _ in range(2))
     actions = [np.full(6, 0.1), np.full(6, -0.2)]
     assert bits(run(first, actions, seed=5)) == bits(run(second, actions, seed=5))
 
@@ -189,7 +189,7 @@ def test_progress_terms_on_hand_made_inputs():
     [(default_action, {}, "is_success"), (paper_action, {"impedance": False}, "fell")],
 )
 def test_the_terms_add_up_to_the_reward(gait, kwargs, ending):
-    env = gym.make("HunterSlope-v0", observation_mode="cycle", reward_mode="progress", **kwargs)
+    env = gym.make("HunterSlope-v1", observation_mode="cycle", reward_mode="progress", **kwargs)
     _, rewards, infos, _ = run(env, [gait()] * 60, seed=0)
     previous = 0.0
     for reward, info in zip(rewards, infos[1:], strict=True):
@@ -208,7 +208,7 @@ def test_the_terms_add_up_to_the_reward(gait, kwargs, ending):
 
 
 def test_the_default_reward_has_no_terms_in_info():
-    env = gym.make("HunterFlat-v0", max_episode_steps=1)
+    env = gym.make("HunterFlat-v1", max_episode_steps=1)
     env.reset(seed=0)
     _, reward, *_, info = env.step(default_action())
     assert not set(REWARD_TERMS) & set(info) and reward == info["S_t"]
@@ -216,30 +216,36 @@ def test_the_default_reward_has_no_terms_in_info():
 
 # -- the episode limit ----------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    "env_id, course, steps",
+    "env_id, course, seconds",
     [
-        ("HunterSlope-v0", "slope2", 70),
-        ("HunterCourse-v0", "slope1", 50),
-        ("HunterSlope-v0", "flat", 60),
-        # 1.5 + 3.0 + 1.0 m - 0.30 m to go = 5.2 m: 2 * 5.2 / 0.164 + 1 / 0.8 = 64.7 -> 70
-        ("HunterSlope-v0", [(1.5, 0.0), (3.0, 10.0), (2.0, 0.0)], 70),
-        # 1.5 + 1.0 - 0.30 = 2.2 m: 2 * 2.2 / 0.164 + 1.25 = 28.1 -> 30
-        ("HunterFlat-v0", [(1.5, 0.0), (2.0, 0.0)], 30),
+        ("HunterSlope-v1", "slope2", 110.0),
+        ("HunterCourse-v1", "slope1", 80.0),
+        ("HunterSlope-v1", "flat", 100.0),
+        # 1.5 + 3.0 + 1.0 m - 0.30 m to go = 5.2 m: 5.2 / 0.05 + 1 = 105 -> 110 s
+        ("HunterSlope-v1", [(1.5, 0.0), (3.0, 10.0), (2.0, 0.0)], 110.0),
+        # 1.5 + 1.0 - 0.30 = 2.2 m: 2.2 / 0.05 + 1 = 45 -> 50 s
+        ("HunterFlat-v1", [(1.5, 0.0), (2.0, 0.0)], 50.0),
     ],
 )
-def test_a_course_argument_gets_its_own_limit(env_id, course, steps):
+def test_a_course_argument_gets_its_own_time_limit(env_id, course, seconds):
     env = gym.make(env_id, course=course)
-    assert env.unwrapped.episode_steps == steps
-    assert course_episode_steps(Course.from_spec(course)) == steps
-    assert course_episode_steps(Course.from_spec(course), cycles_per_step=3) == math.ceil(steps / 3)
+    assert course_time_limit_s(make_course(course)) == seconds
+    env.reset(seed=0)
+    # as whole env steps of the episode's period, rounded up: 0.8 s by default, 0.5 s an option
+    assert env.unwrapped._step_limit == math.ceil(seconds / 0.8)
+    env.reset(seed=0, options={"gait": {"period_s": 0.5}})
+    assert env.unwrapped._step_limit == math.ceil(seconds / 0.5)
+    env = gym.make(env_id, course=course, cycles_per_step=3)
+    env.reset(seed=0)
+    assert env.unwrapped._step_limit == math.ceil(seconds / 2.4)
 
 
 def test_the_env_truncates_at_its_limit():
-    env = gym.make("HunterFlat-v0", episode_steps=2)
+    env = gym.make("HunterFlat-v1", episode_steps=2)
     env.reset(seed=0)
     flags = [env.step(default_action())[2:4] for _ in range(2)]
     assert flags == [(False, False), (False, True)]
     # gym.make's max_episode_steps adds a TimeLimit: the shorter one ends the episode
-    env = gym.make("HunterFlat-v0", max_episode_steps=1)
+    env = gym.make("HunterFlat-v1", max_episode_steps=1)
     env.reset(seed=0)
     assert env.step(default_action())[2:4] == (False, True)

@@ -111,7 +111,7 @@ def test_human_mode_syncs_a_viewer_paced_to_real_time(monkeypatch):
         lambda m, d: viewers.append(FakeViewer(m, d)) or viewers[-1],
     )
     monkeypatch.setattr(hunter_env.interface.render.time, "sleep", sleeps.append)
-    env = make("HunterFlat-v0", render_mode="human")
+    env = make("HunterFlat-v1", render_mode="human")
     assert viewers == []  # no window until the first reset
     env.reset(seed=0)
     (viewer,) = viewers
@@ -158,10 +158,10 @@ from gymnasium.utils.env_checker import check_env
 from hunter_env.interface.render import NoDisplayError
 
 try:
-    gym.make("HunterFlat-v0", render_mode="human")
+    gym.make("HunterFlat-v1", render_mode="human")
 except NoDisplayError as exc:
     print("make:", exc)
-env = gym.make("HunterFlat-v0")
+env = gym.make("HunterFlat-v1")
 try:
     check_env(env.unwrapped)  # makes the env in every render mode, "human" among them
 except NoDisplayError as exc:

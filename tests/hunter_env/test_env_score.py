@@ -20,10 +20,10 @@ GAITS = {"default": default_action, "paper": paper_action}
 #: test_env_score/paper_episode_<i>.mujoco-<version>.yml: a finish, a fall (no impedance), a fall
 #: from a noisier start, and a slippery course.
 PAPER_EPISODES = [
-    ("HunterSlope-v0", "default", 0, {}),
-    ("HunterSlope-v0", "paper", 0, {"impedance": False}),
-    ("HunterSlope-v0", "paper", 0, {"impedance": False, "reset_noise_scale": 0.05}),
-    ("HunterSlope-v0", "default", 0, {"friction": 0.4, "reset_noise_scale": 0.05}),
+    ("HunterSlope-v1", "default", 0, {}),
+    ("HunterSlope-v1", "paper", 0, {"impedance": False}),
+    ("HunterSlope-v1", "paper", 0, {"impedance": False, "reset_noise_scale": 0.05}),
+    ("HunterSlope-v1", "default", 0, {"friction": 0.4, "reset_noise_scale": 0.05}),
 ]
 
 
@@ -81,7 +81,7 @@ def test_a_fall_scores_below_a_finish_on_the_same_course_and_seed(noise):
     gains = {"monotone": {}, "paper": BEFORE_GAINS}
     final = {
         (case, reading): episode(
-            "HunterSlope-v0",
+            "HunterSlope-v1",
             gait,
             0,
             reset_noise_scale=noise,
@@ -108,7 +108,7 @@ def test_a_fall_scores_below_a_finish_on_the_same_course_and_seed(noise):
 
 def test_the_return_of_a_falling_episode_equals_its_final_score():
     gait, kwargs = FALL
-    rewards, infos = episode("HunterSlope-v0", gait, 0, reset_noise_scale=0.05, **kwargs)
+    rewards, infos = episode("HunterSlope-v1", gait, 0, reset_noise_scale=0.05, **kwargs)
     final = infos[-1]
     assert final["fell"] and 3 <= len(rewards) < 50
     assert return_of(rewards) == pytest.approx(final["S_t"], rel=1e-14, abs=1e-14)
@@ -120,8 +120,8 @@ def test_the_return_of_a_falling_episode_equals_its_final_score():
 def test_the_default_gait_finishes_with_the_maximum_s_vmin():
     """slope1 from seed 0 never slips back: the monotone reading gives it S_vmin's maximum and
     otherwise the same terms as the paper's reading."""
-    mono = episode("HunterSlope-v0", "default", 0)[1][-1]
-    paper = episode("HunterSlope-v0", "default", 0, score_reading="paper")[1][-1]
+    mono = episode("HunterSlope-v1", "default", 0)[1][-1]
+    paper = episode("HunterSlope-v1", "default", 0, score_reading="paper")[1][-1]
     # 100 alpha1 / v_floor at the default gains (0.003 m/s, 0.01 m/s)
     assert mono["S_vmin"] == pytest.approx(30.0, rel=1e-15) and mono["min_velocity_m_s"] > 0.0
     assert {k: mono[k] for k in ("S_theta", "S_vmax", "P", "R", "Y", "V1", "V2")} == {

@@ -225,7 +225,7 @@ def learning_episode(compiled: bool, monkeypatch=None):
     HunterSim.compiled_loop = compiled
     try:
         env = gym.make(
-            "HunterSlope-v0",
+            "HunterSlope-v1",
             observation_mode="cycle",
             action_mode="normalized",
             reward_mode="progress",

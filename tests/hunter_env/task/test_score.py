@@ -269,7 +269,7 @@ def test_tracker_reads_a_fall_and_keeps_the_measurements():
 
 # -- the env passes its score arguments through -------------------------------------------------
 def make_flat(**kwargs):
-    return gym.make("HunterFlat-v0", max_episode_steps=2, **kwargs)
+    return gym.make("HunterFlat-v1", max_episode_steps=2, **kwargs)
 
 
 def reset_score(env):

@@ -22,7 +22,7 @@ from hunter_env.task.trot import (
     UNSTABLE,
     TrotTask,
 )
-from hunter_env.world.terrain import Course
+from hunter_env.world.profile import ProfileCourse
 
 
 @pytest.fixture(scope="module")
@@ -173,7 +173,7 @@ def test_a_fall_is_scored_at_the_fall_until_reset(sim, reading):
 
 
 def test_a_short_course_task_on_its_own_course():
-    course = Course([(3.0, 0.0)])
+    course = ProfileCourse([(3.0, 0.0)])
     sim = HunterSim(SimConfig(course=course))
     task = TrotTask(ScoreParams(), start_x=0.5)
     task.initialize_episode(sim)

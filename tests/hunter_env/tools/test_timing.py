@@ -13,15 +13,15 @@ from hunter_env.tools import timing
 
 @pytest.fixture(scope="module")
 def recording():
-    return timing.record_episode("HunterFlat-v0", seed=3)
+    return timing.record_episode("HunterFlat-v1", seed=3)
 
 
 def test_the_recording_is_the_episode(recording):
     assert recording.ctrl.shape == (recording.control_steps, 12)
     assert recording.control_steps > 100 and np.all(np.isfinite(recording.ctrl))
-    again = timing.record_episode("HunterFlat-v0", seed=3)
+    again = timing.record_episode("HunterFlat-v1", seed=3)
     np.testing.assert_array_equal(again.ctrl, recording.ctrl)
-    other = timing.record_episode("HunterFlat-v0", seed=3, action=paper_action())
+    other = timing.record_episode("HunterFlat-v1", seed=3, action=paper_action())
     assert other.action == tuple(paper_action().tolist())
     assert not np.array_equal(other.ctrl[:50], recording.ctrl[:50])  # the gait's
 

@@ -1,5 +1,6 @@
-"""Terrain courses: the paper's named courses (Fig 3), surface queries, the MuJoCo boxes whose
-top faces make one continuous surface, and the errors for bad segment lists."""
+"""The paper's kind of course, a profile of segments: the named courses (Fig 3), the surface
+queries, the MuJoCo boxes whose top faces make one continuous surface, and the errors for bad
+segment lists."""
 
 import math
 
@@ -7,23 +8,24 @@ import mujoco
 import numpy as np
 import pytest
 
-from hunter_env.world.model import build_model
-from hunter_env.world.terrain import (
-    COURSES,
+from hunter_env.world.courses import make_course
+from hunter_env.world.ground import (
     GOAL_ONTO_FINAL_M,
+    GROUND_WIDTH_M,
     LEAD_IN_M,
     MAX_ANGLE_DEG,
     RUN_OFF_M,
-    Course,
-    Segment,
-    validate_segments,
 )
+from hunter_env.world.model import build_model
+from hunter_env.world.profile import PROFILES as COURSES
+from hunter_env.world.profile import ProfileCourse as Course
+from hunter_env.world.profile import Segment, validate_segments
 
 CUSTOM = [(0.7, -12.0), (1.2, 40.0), (0.4, -40.0), (2.0, 3.5)]
 ALL = [
-    Course.from_spec("flat"),
-    Course.from_spec("slope1"),
-    Course.from_spec("slope2"),
+    make_course("flat"),
+    make_course("slope1"),
+    make_course("slope2"),
     Course(CUSTOM),
 ]
 
@@ -31,21 +33,24 @@ ALL = [
 def test_named_courses_are_fig3():
     assert COURSES["slope1"] == ((1.5, 0.0), (1.5, 15.0), (2.0, 0.0))  # Fig 3a
     assert COURSES["slope2"] == ((1.5, 0.0), (1.0, 15.0), (1.0, -5.0), (1.0, 10.0), (2.0, 0.0))
-    flat = Course.from_spec("flat")
+    flat = make_course("flat")
     assert len(flat.segments) == 1 and flat.segments[0].angle_deg == 0.0 and flat.name == "flat"
-    s2 = Course.from_spec("slope2")
+    s2 = make_course("slope2")
     assert [(s.length_m, s.angle_deg) for s in s2.segments] == list(COURSES["slope2"])
-    assert Course.from_spec(s2) is s2
-    assert Course.from_spec([(1.0, 5.0)]).segments == (Segment(1.0, 5.0),)
+    assert make_course(s2) is s2
+    assert make_course([(1.0, 5.0)]).segments == (Segment(1.0, 5.0),)
 
 
 def test_unknown_course_name_lists_the_named_ones():
-    with pytest.raises(ValueError, match=r"unknown course 'slope3'.*flat.*slope1.*slope2"):
-        Course.from_spec("slope3")
+    with pytest.raises(
+        ValueError,
+        match=r"unknown course 'slope3'.*cross_slope.*flat.*rough.*slope1.*slope2.*stairs",
+    ):
+        make_course("slope3")
 
 
 def test_breakpoints_heights_and_angles_by_hand():
-    c = Course.from_spec("slope1")
+    c = make_course("slope1")
     c15, s15 = math.cos(math.radians(15)), math.sin(math.radians(15))
     np.testing.assert_allclose(c.x_breaks, [0.0, 1.5, 1.5 + 1.5 * c15, 3.5 + 1.5 * c15], atol=1e-15)
     np.testing.assert_allclose(c.z_breaks, [0.0, 0.0, 1.5 * s15, 1.5 * s15], atol=1e-15)
@@ -102,11 +107,11 @@ def test_arc_length(course):
 
 
 def test_goal_x_rule():
-    s1 = Course.from_spec("slope1")
+    s1 = make_course("slope1")
     assert s1.goal_x == pytest.approx(s1.x_breaks[-2] + GOAL_ONTO_FINAL_M, abs=1e-15)
-    s2 = Course.from_spec("slope2")
+    s2 = make_course("slope2")
     assert s2.goal_x == pytest.approx(s2.x_breaks[-2] + 1.0, abs=1e-15)
-    flat = Course.from_spec("flat")  # one segment: 1 m before its end
+    flat = make_course("flat")  # one segment: 1 m before its end
     assert flat.goal_x == pytest.approx(flat.end_x - 1.0, abs=1e-15)
     short = Course([(2.0, 0.0), (0.6, 0.0)])  # final segment shorter than 1 m: its end
     assert short.goal_x == pytest.approx(2.6, abs=1e-15)
@@ -125,7 +130,7 @@ def top_face_ends(pos, size, angle):
 
 @pytest.mark.parametrize("course", ALL, ids=lambda c: c.name + str(len(c.segments)))
 def test_box_top_faces_meet_at_the_joins(course):
-    boxes = course.box_geoms()
+    boxes = course.geoms()
     assert len(boxes) == len(course.segments) + 2
     ends = [top_face_ends(b["pos"], b["size"], b["angle_rad"]) for b in boxes]
     for a, b in zip(ends[:-1], ends[1:], strict=True):
@@ -137,17 +142,17 @@ def test_box_top_faces_meet_at_the_joins(course):
     assert ends[-1][1][0] == pytest.approx(course.end_x + RUN_OFF_M, abs=1e-14)
     for b, seg in zip(boxes[1:-1], course.segments, strict=True):
         assert b["angle_rad"] == seg.angle_rad and 2 * b["size"][0] == pytest.approx(seg.length_m)
-    assert all(2 * b["size"][1] >= 4.0 for b in boxes)  # 4 m wide: no walking off the side
+    assert all(2 * b["size"][1] == GROUND_WIDTH_M for b in boxes)  # beyond the 4 m corridor
 
 
 @pytest.mark.parametrize("name", ["slope1", "slope2"])
 def test_compiled_terrain_matches_the_course(name):
-    course = Course.from_spec(name)
+    course = make_course(name)
     model = build_model(name)
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     ends = []
-    for b in course.box_geoms():
+    for b in course.geoms():
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, b["name"])
         rot = data.geom_xmat[gid].reshape(3, 3)
         size = model.geom_size[gid]
@@ -166,14 +171,18 @@ def test_compiled_terrain_matches_the_course(name):
 
 def test_valid_edges_are_accepted():
     segs = validate_segments([(1e-3, MAX_ANGLE_DEG), [2, -MAX_ANGLE_DEG], Segment(1.0, 0.0)])
-    assert segs == (Segment(1e-3, 40.0), Segment(2.0, -40.0), Segment(1.0, 0.0))
-    assert validate_segments(iter([(1.0, 0.0)])) == (Segment(1.0, 0.0),)
+    assert segs == ((1e-3, 40.0), (2.0, -40.0), (1.0, 0.0))
+    assert validate_segments(iter([(1.0, 0.0)])) == ((1.0, 0.0),)
+    assert Course([(50.0, 0.0)] * 2).length_m == 100.0  # the longest segment, twice
 
 
 @pytest.mark.parametrize(
     "segments, pattern",
     [
         ([(1.0, 0.0), (0.0, 5.0)], r"segment 1: length 0\.0 m .*finite number > 0"),
+        ([(50.5, 0.0)], r"segment 0: length 50\.5 m .*at most 50 m"),
+        ([(0.001, 0.0)] * 1001, r"at most 1000 segments"),
+        ([(40.0, 0.0)] * 3, r"at most 100 m along x, this one runs 120\.0 m"),
         ([(-1.5, 0.0)], r"segment 0: length -1\.5 m .*> 0"),
         ([(1.0, 0.0), (1.0, 0.0), (math.nan, 0.0)], r"segment 2: length nan .*finite"),
         ([(1.0, 40.5)], r"segment 0: angle 40\.5 deg .*within \+-40 deg"),
