@@ -45,7 +45,14 @@ from hunter_env.world.model import build_model
 ROUNDS = 3
 #: the ratios of the bench, each the median of ROUNDS interleaved samples (their spread in the
 #: JSON's "spread")
-RATIOS = ("ratio", "limit_ratio", "speedup", "parallel_limit", "parallel_efficiency")
+RATIOS = (
+    "ratio",
+    "limit_ratio",
+    "world_limit_ratio",
+    "speedup",
+    "parallel_limit",
+    "parallel_efficiency",
+)
 #: below this two-process replay throughput over one process's, a second core was not free:
 #: no parallel efficiency can be measured (``parallel_efficiency`` is null, with the reason)
 MIN_PARALLEL_LIMIT = 1.5
@@ -169,6 +176,20 @@ FIGURES = (
         missing="no compiled loop here",
     ),
     Figure(
+        "world_limit_ratio",
+        "world: limit ratio env / replay",
+        ".3f",
+        "``limit_ratio`` on the world's workload (:data:`WORLD`: a heightfield course and a "
+        "push schedule; its replay applies the recorded pushes too)",
+    ),
+    Figure(
+        "world_loop_us",
+        "world: episode loop without physics (us/step)",
+        ".2f",
+        "``loop_us`` on the world's workload",
+        missing="no compiled loop here",
+    ),
+    Figure(
         "compile_s",
         "JIT compile, empty cache (s)",
         ".2f",
@@ -194,6 +215,24 @@ __doc__ += "\n".join(
 
 #: the env of the limit, the split and the scenarios
 ENV_ID = "HunterSlope-v1"
+#: the world's workload: 2.5 m of rough ground (a heightfield) and three pushes
+WORLD = (
+    "HunterFlat-v1",
+    {
+        "course": {
+            "kind": "rough",
+            "amplitude_m": 0.02,
+            "wavelength_m": 0.5,
+            "base": [[2.5, 0.0]],
+            "seed": 0,
+        },
+        "pushes": [
+            {"impulse_n_s": 8.0, "direction_deg": 90.0, "time_s": 2.0},
+            {"impulse_n_s": 8.0, "direction_deg": -90.0, "time_s": 3.5},
+            {"impulse_n_s": 8.0, "direction_deg": 0.0, "time_s": 5.0},
+        ],
+    },
+)
 #: randomized scenarios per genome for scenarios_per_s_2
 SCENARIOS = 4
 #: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
@@ -329,9 +368,10 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-#: the measurements of a bench, for its progress line: ROUNDS x (raw, env, limit, split and loop)
+#: the measurements of a bench, for its progress line: ROUNDS x (raw, env, limit, split and loop,
+#: the world's limit and loop)
 #: and ROUNDS x (1 worker, 2 workers, parallel limit), then the scenarios and the compilations
-MEASUREMENTS = 4 * ROUNDS + 3 * ROUNDS + 2
+MEASUREMENTS = 5 * ROUNDS + 3 * ROUNDS + 2
 
 
 def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None) -> dict:
@@ -348,6 +388,8 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
 
     recording = timing.record_episode(ENV_ID, seed=0, action=default_action())
     workload = timing.Workload(recording)
+    world_env, world_kwargs = WORLD
+    world = timing.Workload(timing.record_episode(world_env, 0, default_action(), world_kwargs))
     samples: dict[str, list[float]] = {k: [] for k in KEYS}
     for _ in range(ROUNDS):
         raw = raw_steps_per_s(seconds / ROUNDS)
@@ -367,7 +409,12 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
         loop = workload.loop_us()  # None without MuJoCo's C library: the JSON says null
         samples["loop_us"] += [] if loop is None else [loop]
         measured()
+        samples["world_limit_ratio"].extend(limit_rates(world, seconds / ROUNDS)[1])
+        loop = world.loop_us()
+        samples["world_loop_us"] += [] if loop is None else [loop]
+        measured()
     workload.close()
+    world.close()
     spec, genes = bench_genes(evals)
     startups = []
     for _ in range(ROUNDS):
@@ -388,7 +435,7 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     cold, warm = compile_times()
     measured()
     values = {k: statistics.median(v) for k, v in samples.items() if v}
-    for key in ("parallel_efficiency", "loop_us"):
+    for key in ("parallel_efficiency", "loop_us", "world_loop_us"):
         values[key] = values.get(key)  # None: not measurable here
     values["yaw_run_projected_s"] = YAW_EVALUATIONS / values["evals_per_s_2"] + statistics.median(
         startups

@@ -10,7 +10,7 @@
   <asset>
     <texture type="skybox" name="sky" builtin="gradient" rgb1="0.6 0.75 0.9" rgb2="0.1 0.15 0.2" width="64" height="64"/>
     <texture type="2d" name="grid" builtin="checker" rgb1="0.35 0.4 0.45" rgb2="0.25 0.3 0.35" width="256" height="256"/>
-    <material name="ground" texture="grid" texrepeat="8 8" reflectance="0.05"/>
+    <material name="ground" texture="grid" texrepeat="2 2" texuniform="true" reflectance="0.05"/>
   </asset>
   <worldbody>
     <light name="sun" pos="0 0 6" dir="0 0.2 -1" directional="true" diffuse="0.6 0.6 0.6"/>

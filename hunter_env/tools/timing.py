@@ -36,14 +36,17 @@ SPLIT_KEYS = ("controller_us", "physics_us", "readout_us", "task_us")
 
 @dataclass(frozen=True)
 class Recording:
-    """One episode of ``env_id`` reset with ``seed`` under a constant ``action``: the controls
-    of its control steps (n, nu), and its final qpos."""
+    """One episode of ``env_id`` (made with ``env_kwargs``) reset with ``seed`` under a constant
+    ``action``: the controls of its control steps (n, nu), the push on the trunk in each (n, 6:
+    its row of ``xfrc_applied``; None where the episode had no pushes), and its final qpos."""
 
     env_id: str
     seed: int
     action: tuple[float, ...]
     ctrl: np.ndarray
     final_qpos: np.ndarray
+    env_kwargs: tuple = ()
+    xfrc: np.ndarray | None = None
 
     @property
     def control_steps(self) -> int:
@@ -51,21 +54,28 @@ class Recording:
 
 
 class _CtrlRecorder:
-    """Listener: the ``ctrl`` each control step applied."""
+    """Listener: the ``ctrl`` each control step applied, and the trunk's ``xfrc_applied``."""
 
     def __init__(self) -> None:
         self.ctrl: list[np.ndarray] = []
+        self.xfrc: list[np.ndarray] = []
 
     def on_control_step(self, sim) -> None:
         self.ctrl.append(sim.data.ctrl.copy())
+        self.xfrc.append(sim.data.xfrc_applied[sim.sensors.trunk].copy())
 
 
 def record_episode(
-    env_id: str = "HunterSlope-v1", seed: int = 0, action: np.ndarray | None = None
+    env_id: str = "HunterSlope-v1",
+    seed: int = 0,
+    action: np.ndarray | None = None,
+    env_kwargs: dict | None = None,
 ) -> Recording:
-    """Run one whole episode of ``env_id`` (default gait unless ``action``) and record it."""
+    """Run one whole episode of ``env_id`` (default gait unless ``action``; the env made with
+    ``env_kwargs``) and record it."""
     action = default_action() if action is None else np.asarray(action, dtype=np.float64)
-    env = gym.make(env_id)
+    kwargs = dict(env_kwargs or {})
+    env = gym.make(env_id, **kwargs)
     try:
         env.reset(seed=seed)
         sim = env.unwrapped.sim
@@ -77,7 +87,13 @@ def record_episode(
             done = terminated or truncated
         sim.remove_listener(recorder)
         return Recording(
-            env_id, seed, tuple(action.tolist()), np.array(recorder.ctrl), sim.data.qpos.copy()
+            env_id,
+            seed,
+            tuple(action.tolist()),
+            np.array(recorder.ctrl),
+            sim.data.qpos.copy(),
+            tuple(sorted(kwargs.items())),
+            np.array(recorder.xfrc) if sim.pushes else None,
         )
     finally:
         env.close()
@@ -90,7 +106,7 @@ class Workload:
 
     def __init__(self, recording: Recording) -> None:
         self.recording = recording
-        self.env = gym.make(recording.env_id)
+        self.env = gym.make(recording.env_id, **dict(recording.env_kwargs))
         self._action = np.array(recording.action)
         self._ctrl = list(recording.ctrl)
         self.physics_steps = recording.control_steps * self._reset().nsub
@@ -121,9 +137,16 @@ class Workload:
         sim = self._reset()
         m, d, nsub, step = sim.model, sim.data, sim.nsub, mujoco.mj_step
         t0 = time.perf_counter()
-        for c in self._ctrl:
-            d.ctrl[:] = c
-            step(m, d, nstep=nsub)
+        if self.recording.xfrc is None:
+            for c in self._ctrl:
+                d.ctrl[:] = c
+                step(m, d, nstep=nsub)
+        else:  # the pushes too, as the closed loop applied them
+            pushed = d.xfrc_applied[sim.sensors.trunk]
+            for c, f in zip(self._ctrl, self.recording.xfrc, strict=True):
+                d.ctrl[:] = c
+                pushed[:] = f
+                step(m, d, nstep=nsub)
         seconds = time.perf_counter() - t0
         if check:
             self._check(sim, "open-loop replay")
