@@ -31,7 +31,6 @@ import json
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +43,7 @@ from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.schema import RUN_CONFIG_FILE
 from evolve.config.validation import Int, argument_type
 from evolve.config.yamlio import read_config_file
-from evolve.evaluation import backends, fitness
+from evolve.evaluation import backends, batch, fitness
 from evolve.evaluation.policy import Policy, SB3Policy
 from evolve.evaluation.scenarios import (
     DEFAULT_HELD_OUT_RANDOMIZE,
@@ -307,21 +306,10 @@ def _probe(scenarios: Sequence[Scenario]) -> None:
 def run_episodes(
     backend: backends.Backend, spec: HeldOutSpec, items: list, progress=None
 ) -> list[fitness.EvalResult]:
-    """The items' episodes on ``backend``, in chunks of a few per worker so that progress shows
-    (to ``progress``, a :class:`~evolve.ga.progress.Meter` sink) as episodes complete; lost ones
-    get the failure fitness."""
-    chunk = max(1, 4 * backend.workers)
-    results: list[fitness.EvalResult] = []
+    """The items' episodes on ``backend`` (:func:`evolve.evaluation.batch.run_episodes`), their
+    progress to ``progress`` (a :class:`~evolve.ga.progress.Meter` sink) as they complete."""
     meter = Meter("evaluate", len(items), "episodes", sink=progress)
-    for first in range(0, len(items), chunk):
-        results += backend.map(
-            partial(fitness.evaluate_action, spec),
-            items[first : first + chunk],
-            on_lost=partial(fitness.lost_result, spec),
-        )
-        if progress is not None:
-            meter.update(len(results))
-    return results
+    return batch.run_episodes(backend, spec, items, meter.update if progress else None)
 
 
 def evaluate_gaits(

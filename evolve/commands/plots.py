@@ -5,6 +5,7 @@
   (``evolve replay``, an :class:`evolve.commands.replay.EpisodeTrace`);
 - :func:`plot_angles`, :func:`plot_xy`: the figures of ``evolve reproduce``'s report;
 - :func:`plot_evaluate`: ``evolve evaluate``'s held-out test (``evaluate.png``);
+- :func:`plot_ladder`: one family of ``evolve frontier`` (``frontier_<family>.png``);
 - :func:`plot_weight_study`: the report's study of Eq (4)'s weights (``weights.png``).
 """
 
@@ -203,6 +204,40 @@ def plot_evaluate(
         ax.grid(alpha=0.3, axis="y")
     if gaits:
         ax_bar.legend(fontsize="small")
+    save_figure(fig, path, dpi=100)
+
+
+def plot_ladder(
+    title: str,
+    unit: str,
+    levels: Sequence[float],
+    gaits: Mapping[str, Mapping[str, Any]],
+    path: Path,
+    frontier_rate: float,
+) -> None:
+    """One family of ``evolve frontier``: the success rate per level, a line per gait (the levels
+    it ran), its Wilson 95 % interval as a band, the frontier's rate as a dashed line. ``gaits``:
+    name -> its ladder record (``n``, ``reached``, ``wilson95``, ``frontier``)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), layout="constrained")
+    x = np.arange(len(levels))
+    for g, (name, ladder) in enumerate(gaits.items()):
+        ran = [i for i, n in enumerate(ladder["n"]) if n]
+        rates = [ladder["reached"][i] / ladder["n"][i] for i in ran]
+        low = [ladder["wilson95"][i][0] for i in ran]
+        high = [ladder["wilson95"][i][1] for i in ran]
+        front = ladder["frontier"]
+        label = f"{name} (frontier {'none' if front is None else f'{front:g}'})"
+        ax.plot(x[ran], rates, "o-", color=f"C{g}", label=label, lw=1.4)
+        ax.fill_between(x[ran], low, high, color=f"C{g}", alpha=0.15, lw=0)
+    ax.axhline(frontier_rate, color="0.5", lw=0.8, ls="--")
+    ax.set_xticks(x, [f"{v:g}" for v in levels])
+    ax.set_xlabel(f"level ({unit})" if unit else "level")
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_ylabel("reached the end (share of episodes)")
+    ax.set_title(title, fontsize="medium")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small", loc="lower left")
     save_figure(fig, path, dpi=100)
 
 

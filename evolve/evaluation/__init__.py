@@ -6,7 +6,10 @@
 - ``strata``: the stratified choice of K tuning seeds over (first slope angle, friction)
 - ``workers``: a worker process's envs, each built once, and its life tied to the parent's
 - ``backends``: one interface to the engines; the process backend
-- ``batch``: a list of genomes evaluated on N workers, with timings (evolve bench)
+- ``batch``: a list of genomes evaluated on N workers, with timings (evolve bench); a list of
+  single episodes in chunks that show progress (evaluate, frontier)
+- ``frontier``: the frontier benchmark's rules: families of levels, adaptive ladders, the
+  Wilson interval, a gait's frontier
 - ``pool``: the process backend's worker processes (one evaluation at a time each, a pipe each),
   the per-batch bookkeeping, the evaluation timeout
 - ``dask_backend``: the Dask backend (imported only when chosen)

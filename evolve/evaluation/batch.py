@@ -1,11 +1,13 @@
-"""A list of genomes evaluated on a backend's workers, with timings: ``evolve bench``'s measure of
-the evaluation path, and the reference batches of the tests. (The GA maps its generations on the
-backend itself, :mod:`evolve.ga.run`.)"""
+"""Batches on a backend's workers: a list of genomes evaluated, with timings (``evolve bench``'s
+measure of the evaluation path, and the reference batches of the tests), and a list of single
+episodes in chunks that show progress (:func:`run_episodes`: ``evolve evaluate``'s and
+``evolve frontier``'s). (The GA maps its generations on the backend itself,
+:mod:`evolve.ga.run`.)"""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 from typing import Any
@@ -78,3 +80,23 @@ def _hold_and_report(spec: EvalSpec | None, _: int, hold_s: float = 0.05) -> tup
     status = workers.worker_status(spec)
     time.sleep(hold_s)
     return status
+
+
+def run_episodes(
+    backend: Backend, spec: Any, items: Sequence, on_chunk: Callable[[int], None] | None = None
+) -> list[EvalResult]:
+    """The items' episodes (:func:`evolve.evaluation.fitness.evaluate_action`'s items, ``spec``
+    with its fitness key and failure fitness) on ``backend``, in chunks of a few per worker, each
+    chunk's end told to ``on_chunk`` (the episodes done so far); lost ones get the failure
+    fitness."""
+    chunk = max(1, 4 * backend.workers)
+    results: list[EvalResult] = []
+    for first in range(0, len(items), chunk):
+        results += backend.map(
+            partial(fitness.evaluate_action, spec),
+            list(items[first : first + chunk]),
+            on_lost=partial(fitness.lost_result, spec),
+        )
+        if on_chunk is not None:
+            on_chunk(len(results))
+    return results

@@ -23,8 +23,9 @@ The reset seeds, all derived from a seed by :func:`evolve.config.genome.derive_s
   evaluation are distinct.
 
 The outcome of an episode (:func:`outcome`): ``reached_end`` (info ``is_success``), ``fell``,
-``time_limit`` (neither, the episode was truncated), ``unstable`` (``sim_unstable``) or
-``failed`` (an exception, a non-finite fitness, a lost worker).
+``left_course`` (the trunk left the course's corridor sideways), ``stalled`` (truncated: it had
+stopped getting anywhere), ``time_limit`` (truncated at the limit), ``unstable``
+(``sim_unstable``) or ``failed`` (an exception, a non-finite fitness, a lost worker).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ DEFAULT_HELD_OUT_RANDOMIZE = {
     "reset_noise_scale": 0.02,
 }
 #: an episode's outcome, as :func:`outcome` names it
-OUTCOMES = ("reached_end", "fell", "time_limit", "unstable", "failed")
+OUTCOMES = ("reached_end", "fell", "left_course", "stalled", "time_limit", "unstable", "failed")
 
 
 # -- scenarios -------------------------------------------------------------------------------------
@@ -190,10 +191,14 @@ def outcome(status: str, score: Mapping[str, Any]) -> str:
         return "unstable"
     if status != "ok":
         return "failed"
-    if score.get("is_success"):
-        return "reached_end"
-    if score.get("fell"):
-        return "fell"
+    for key, name in (
+        ("is_success", "reached_end"),
+        ("fell", "fell"),
+        ("left_course", "left_course"),
+        ("stalled", "stalled"),
+    ):
+        if score.get(key):
+            return name
     return "time_limit"
 
 
