@@ -13,15 +13,24 @@ The cache lives outside the package, so a read-only install works: in
 sources and the numba version. Numba checks only the stamp of a function's own file, not of the
 functions it calls in other files; the hash makes any edit of the package start a fresh cache.
 If no directory is writable the functions are compiled in memory at every start.
+
+A damaged entry (an index or data file cut short or garbled: a disk that filled up, a copy that
+stopped) is a cache miss, not an error: :class:`RepairingCache` warns once
+(:class:`DamagedCacheWarning`, naming the cache directory), compiles the function and writes its
+entry again.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import warnings
 from pathlib import Path
+from typing import ClassVar
 
 import numba
+from numba.core.caching import FunctionCache
 
 
 def sources_digest(directory: Path = Path(__file__).parent.parent) -> str:
@@ -47,6 +56,46 @@ def cache_dir() -> str:
 CACHE_DIR = cache_dir()
 
 
+class DamagedCacheWarning(RuntimeWarning):
+    """An entry of the compiled-code cache could not be read; its function is compiled again."""
+
+
+class RepairingCache(FunctionCache):
+    """numba's per-function cache (an index file and a data file per signature) for which an
+    entry that cannot be read is a cache miss: what pickle or numba raise on a file cut short or
+    garbled is reported as a :class:`DamagedCacheWarning`, once per process and cache directory,
+    the function is compiled, and its entry is written again (a damaged index is replaced by an
+    empty one first)."""
+
+    #: the cache directories this process has warned about (numba's compiler resets Python's
+    #: warning registry, so its "once per location" does not hold)
+    warned: ClassVar[set[str]] = set()
+
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception:  # noqa: BLE001 - whatever a damaged file makes pickle or numba raise
+            directory = os.path.dirname(self.cache_path)
+            if directory not in self.warned:
+                self.warned.add(directory)
+                warnings.warn(
+                    f"hunter_env: the compiled-code cache {directory} holds damaged files (cut "
+                    "short or garbled); the functions concerned are compiled again and their "
+                    "files rewritten (removing the directory starts it afresh)",
+                    DamagedCacheWarning,
+                    stacklevel=2,
+                )
+            return None
+
+    def save_overload(self, sig, data):
+        try:
+            super().save_overload(sig, data)
+        except Exception:  # noqa: BLE001 - a damaged index: saving reads it first
+            with contextlib.suppress(OSError):  # unwritable now: the function stays in memory
+                self.flush()  # an empty index in place of the damaged one
+                super().save_overload(sig, data)
+
+
 def jit(function=None, *, nogil: bool = False):
     """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (in memory if no cache
     directory can be written); the function itself under ``NUMBA_DISABLE_JIT=1``. ``nogil``:
@@ -57,7 +106,11 @@ def jit(function=None, *, nogil: bool = False):
     saved = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = CACHE_DIR  # read once, when the dispatcher picks its cache
     try:
-        return numba.njit(cache=True, nogil=nogil)(function)
+        dispatcher = numba.njit(cache=True, nogil=nogil)(function)
+        if isinstance(getattr(dispatcher, "_cache", None), FunctionCache):
+            # the cache enable_caching() made, in the class that survives a damaged entry
+            dispatcher._cache = RepairingCache(dispatcher.py_func)
+        return dispatcher
     except RuntimeError:  # numba found no writable cache directory at all
         return numba.njit(nogil=nogil)(function)
     finally:

@@ -168,3 +168,34 @@ def test_the_cache_key_follows_every_source_of_the_package(tmp_path, edited):
     with open(copy / edited, "a") as f:
         f.write("\n# an edit\n")
     assert jit.sources_digest(copy) != jit.sources_digest()
+
+
+# an env made and stepped (every compiled function of an episode loaded or compiled)
+STEP = """
+import gymnasium as gym
+import hunter_env
+from hunter_env.control import jit
+env = gym.make("HunterSlope-v0")
+env.reset(seed=0)
+env.step(env.action_space.sample())
+print(jit.CACHE_DIR)
+"""
+
+
+def test_a_damaged_cache_is_compiled_again_with_one_warning(tmp_path):
+    filled = run_python(STEP)  # the user's cache, filled if it was not
+    assert filled.returncode == 0, filled.stderr
+    copy = tmp_path / "numba" / jit.sources_digest()
+    shutil.copytree(filled.stdout.strip(), copy)
+    damaged = sorted(copy.rglob("*.nbc")) + sorted(copy.rglob("*.nbi"))
+    assert len(damaged) > 20
+    rng = np.random.default_rng(0)
+    for i, path in enumerate(damaged):  # every other file cut to 7 bytes, the rest garbled
+        size = path.stat().st_size
+        path.write_bytes(path.read_bytes()[:7] if i % 2 else rng.bytes(size))
+    repaired = run_python(STEP, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    assert repaired.returncode == 0, repaired.stderr
+    assert repaired.stderr.count("DamagedCacheWarning") == 1
+    assert f"the compiled-code cache {copy} holds damaged files" in repaired.stderr
+    again = run_python(STEP, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    assert again.returncode == 0 and "Damaged" not in again.stderr  # the entries were rewritten
