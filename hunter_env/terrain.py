@@ -18,7 +18,7 @@ Named courses (paper, Fig 3):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Sequence, Sized
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +26,11 @@ import numpy as np
 from hunter_env.control.jit import jit
 
 MAX_ANGLE_DEG = 40.0
+#: a course's segments at most (the paper's have 1 to 5; building the model takes about 0.1 ms
+#: per segment, and much more beyond a few thousand)
+MAX_SEGMENTS = 1000
+#: a segment's length along the surface (m): from 1 mm (a box MuJoCo can build) to 100 m
+SEGMENT_LENGTH_M = (1e-3, 100.0)
 LEAD_IN_M = 1.0
 RUN_OFF_M = 1.5
 GOAL_ONTO_FINAL_M = 1.0
@@ -92,6 +97,9 @@ def validate_segments(segments: Iterable) -> tuple[Segment, ...]:
         )
     out: list[Segment] = []
     for i, seg in enumerate(segments):
+        if i == MAX_SEGMENTS:
+            given = len(segments) if isinstance(segments, Sized) else "more"
+            raise ValueError(f"a course has at most {MAX_SEGMENTS} segments; got {given}")
         if isinstance(seg, Segment):
             length, angle = seg.length_m, seg.angle_deg
         elif isinstance(seg, (str, bytes)):
@@ -103,10 +111,11 @@ def validate_segments(segments: Iterable) -> tuple[Segment, ...]:
                 raise ValueError(
                     f"course segment {i}: {seg!r} is not a pair (length_m, angle_deg)"
                 ) from None
-        if not math.isfinite(length) or length <= 0.0:
+        low, high = SEGMENT_LENGTH_M
+        if not low <= length <= high:  # NaN too
             raise ValueError(
                 f"course segment {i}: length {length!r} m is not allowed; "
-                "a segment's length must be a finite number > 0"
+                f"a segment's length must be a number in [{low:g}, {high:g}] m"
             )
         if not math.isfinite(angle) or abs(angle) > MAX_ANGLE_DEG:
             raise ValueError(

@@ -13,6 +13,7 @@ from hunter_env.terrain import (
     GOAL_ONTO_FINAL_M,
     LEAD_IN_M,
     MAX_ANGLE_DEG,
+    MAX_SEGMENTS,
     RUN_OFF_M,
     Course,
     Segment,
@@ -165,17 +166,22 @@ def test_compiled_terrain_matches_the_course(name):
 
 
 def test_valid_edges_are_accepted():
-    segs = validate_segments([(1e-3, MAX_ANGLE_DEG), [2, -MAX_ANGLE_DEG], Segment(1.0, 0.0)])
-    assert segs == (Segment(1e-3, 40.0), Segment(2.0, -40.0), Segment(1.0, 0.0))
+    segs = validate_segments([(1e-3, MAX_ANGLE_DEG), [100, -MAX_ANGLE_DEG], Segment(1.0, 0.0)])
+    assert segs == (Segment(1e-3, 40.0), Segment(100.0, -40.0), Segment(1.0, 0.0))
+    assert len(validate_segments([(0.5, 0.0)] * MAX_SEGMENTS)) == MAX_SEGMENTS
     assert validate_segments(iter([(1.0, 0.0)])) == (Segment(1.0, 0.0),)
 
 
 @pytest.mark.parametrize(
     "segments, pattern",
     [
-        ([(1.0, 0.0), (0.0, 5.0)], r"segment 1: length 0\.0 m .*finite number > 0"),
-        ([(-1.5, 0.0)], r"segment 0: length -1\.5 m .*> 0"),
-        ([(1.0, 0.0), (1.0, 0.0), (math.nan, 0.0)], r"segment 2: length nan .*finite"),
+        ([(1.0, 0.0), (0.0, 5.0)], r"segment 1: length 0\.0 m .*a number in \[0\.001, 100\] m"),
+        ([(-1.5, 0.0)], r"segment 0: length -1\.5 m .*\[0\.001, 100\] m"),
+        ([(1.0, 0.0), (1.0, 0.0), (math.nan, 0.0)], r"segment 2: length nan "),
+        ([(1e-4, 0.0)], r"segment 0: length 0\.0001 m .*\[0\.001, 100\] m"),
+        ([(1.0, 0.0), (100.5, 0.0)], r"segment 1: length 100\.5 m .*\[0\.001, 100\] m"),
+        ([(0.5, 0.0)] * 100_000, r"^a course has at most 1000 segments; got 100000$"),
+        ((s for s in iter(lambda: (0.5, 0.0), None)), r"at most 1000 segments; got more$"),
         ([(1.0, 40.5)], r"segment 0: angle 40\.5 deg .*within \+-40 deg"),
         ([(1.0, 0.0), (1.0, -41.0)], r"segment 1: angle -41\.0 deg .*within \+-40 deg"),
         ([(1.0, math.inf)], r"segment 0: angle inf"),
