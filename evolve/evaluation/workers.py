@@ -10,6 +10,7 @@ evaluates with them. A run over a list of courses builds one env per course, not
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import signal
 import threading
@@ -112,10 +113,11 @@ def worker_status(spec: Any = None) -> tuple[int, int]:
 def init_worker(spec: Any, parent_pid: int) -> None:
     """Pool initializer: leave Ctrl-C to the parent, die on SIGTERM (a forked worker inherits the
     CLI's SIGTERM handler, which would turn terminate() into a KeyboardInterrupt that the pool
-    survives), exit if the parent dies, build the envs of ``spec`` (an EvalSpec or EnvSpec)."""
+    survives), exit if the parent dies (:func:`_exit_with_parent`), build the envs of ``spec``
+    (an EvalSpec or EnvSpec)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
+    threading.Thread(target=_exit_with_parent, args=(parent_pid, os.getppid()), daemon=True).start()
     if spec is not None:
         try:
             prepare(spec)
@@ -123,10 +125,19 @@ def init_worker(spec: Any, parent_pid: int) -> None:
             _ENV.discard()
 
 
-def _exit_with_parent(parent_pid: int, period_s: float = 1.0) -> None:
+def _exit_with_parent(parent_pid: int, own_parent: int, period_s: float = 0.5) -> None:
+    """Exit (``os._exit``) within ``period_s`` of the death of the main process ``parent_pid``,
+    also while it is an unreaped zombie (which ``os.kill(pid, 0)`` still finds): when the pipe
+    multiprocessing keeps from it to this process reaches its end (under spawn and forkserver;
+    under fork, workers started later hold copies of it), or when this process's own parent
+    (``own_parent``: the main process, or a forkserver) changes, since a dying process's
+    children are given to another parent as it dies."""
+    parent = multiprocessing.parent_process()  # None: not started by multiprocessing
     while True:
         time.sleep(period_s)
-        if os.getppid() != parent_pid and not _parent_alive(parent_pid):
+        if os.getppid() != own_parent:
+            os._exit(1)
+        if not (parent.is_alive() if parent is not None else _parent_alive(parent_pid)):
             os._exit(1)
 
 

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 from functools import partial
+from pathlib import Path
 
 import pytest
-from evolve_testutil import process_worker_pids, reference, run_with_timeout, spec_for
+from evolve_testutil import REPO, process_worker_pids, reference, run_with_timeout, spec_for
 
 from evolve.config.engines import ENGINES
 from evolve.evaluation import backends, fitness
@@ -197,3 +200,53 @@ def test_an_evaluation_that_survives_two_deaths_keeps_its_result():
 
 def test_the_engines_a_config_may_name_are_the_backends_there_are():
     assert tuple(backends.BACKENDS) == ENGINES
+
+
+# a main process with two workers of the pool, one busy for a minute, the other idle
+ORPHANS = """
+import multiprocessing, os, sys, time
+from evolve.evaluation.pool import WorkerPool
+from evolve.evaluation.workers import init_worker
+
+if __name__ == "__main__":
+    context = multiprocessing.get_context(sys.argv[1])
+    pool = WorkerPool(2, context, init_worker, (None, os.getpid()))
+    pool.fill()
+    ready = 0
+    while ready < 2:
+        ready += sum(event.kind == "ready" for event in pool.wait(30))
+    pool.send(pool.workers[0], "busy", time.sleep, 60)
+    print(*(w.pid for w in pool.workers), flush=True)
+    time.sleep(60)
+"""
+
+
+def _state(pid: int) -> str:
+    """The process's state letter in /proc (Z: a zombie; "" if it is gone)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return ""
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+@pytest.mark.parametrize("method", ["fork", "spawn", "forkserver"])
+def test_workers_exit_when_the_main_process_dies_though_it_is_not_reaped(tmp_path, method):
+    script = tmp_path / "main.py"
+    script.write_text(ORPHANS)
+    main = subprocess.Popen(
+        [sys.executable, str(script), method], stdout=subprocess.PIPE, text=True, cwd=REPO
+    )
+    try:
+        workers = [int(pid) for pid in main.stdout.readline().split()]
+        assert len(workers) == 2 and all(_state(w) in ("R", "S") for w in workers)
+        os.kill(main.pid, signal.SIGKILL)  # and not reaped: a zombie, which os.kill(pid, 0) finds
+        start = time.monotonic()
+        while any(_state(w) not in ("", "Z") for w in workers) and time.monotonic() - start < 10:
+            time.sleep(0.02)
+        gone_s = time.monotonic() - start
+        assert _state(main.pid) == "Z"
+        assert gone_s < 3.0, f"workers {workers} still alive after {gone_s:.1f} s"
+    finally:
+        main.kill()
+        main.wait()
