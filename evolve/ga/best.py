@@ -142,7 +142,7 @@ def read_best(
     a :class:`BestFile`, an episode that does not fit its env: :func:`fit_env`)."""
     path = Path(path)
     file = path / BEST_FILE if path.is_dir() else path
-    if not file.is_file():
+    if not file.exists():  # what is not a regular file is refused as it is read
         raise ConfigError(
             [f"{file}: no such file (no {BEST_FILE} there: give a run directory or a {BEST_FILE})"],
             source,

@@ -10,8 +10,10 @@ walks the data recursively can run out of stack.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +24,26 @@ MAX_DEPTH = 32
 
 class FileTooLarge(ValueError):
     """A file larger than what evolve reads from a run directory."""
+
+
+class NotRegularFile(OSError):
+    """A path that is not a regular file (a FIFO, a device, a socket): evolve reads no such
+    thing, so that a named pipe cannot block it and a device cannot feed it without end."""
+
+    def __init__(self, path: str | Path, mode: int) -> None:
+        super().__init__(errno.EINVAL, f"not a regular file but {_kind(mode)}", str(path))
+
+
+def _kind(mode: int) -> str:
+    """What a file mode that is not a regular file's is, for a message."""
+    kinds = (
+        (stat.S_ISFIFO, "a named pipe (FIFO)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+        (stat.S_ISDIR, "a directory"),
+    )
+    return next((name for test, name in kinds if test(mode)), "not a file")
 
 
 class TooDeep(ValueError):
@@ -36,10 +58,16 @@ def _megabytes(size: int) -> str:
 
 
 def read_capped(path: str | Path, limit_bytes: int, what: str) -> bytes:
-    """The bytes of ``path`` if it holds at most ``limit_bytes``, else :class:`FileTooLarge`
-    (``what``: the kind of file, for the message); OSError as ``open`` raises it."""
-    with open(path, "rb") as fh:
-        size = os.fstat(fh.fileno()).st_size
+    """The bytes of ``path`` if it is a regular file of at most ``limit_bytes``, else
+    :class:`FileTooLarge` (``what``: the kind of file, for the message); OSError as ``open``
+    raises it, or :class:`NotRegularFile` (a FIFO, a device, a socket: opened without waiting
+    for a writer, and not read)."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO does not block
+    with open(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise NotRegularFile(path, info.st_mode)
+        size = info.st_size
         data = fh.read(limit_bytes + 1) if size <= limit_bytes else b""
     if size > limit_bytes or len(data) > limit_bytes:
         raise FileTooLarge(
