@@ -33,8 +33,10 @@ from collections.abc import Callable, Sequence
 from types import ModuleType
 
 from evolve.commands import runs
+from evolve.commands.replay import MAX_FPS
 from evolve.config import bundled
 from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
+from evolve.config.schema import Workers
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation.backends import BackendStartError, WorkerCrashError
 from evolve.ga.run import RunError
@@ -73,6 +75,7 @@ DELEGATED: dict[str, tuple[str, Callable[[], ModuleType]]] = {
 
 # -- parser --------------------------------------------------------------------------------------
 _positive_int = argument_type(Int(1))
+_workers = argument_type(Workers)
 _seed = argument_type(Int(0))
 
 
@@ -102,7 +105,7 @@ def _add_run(sub) -> None:
         "config",
         help=f"a YAML config file, or the name of a bundled config: {', '.join(bundled.names())}",
     )
-    p.add_argument("--workers", type=_positive_int, help="worker processes (config: workers)")
+    p.add_argument("--workers", type=_workers, help="worker processes (config: workers)")
     p.add_argument("--seed", type=_seed, help="random seed (config: seed)")
     p.add_argument("--out", help="run directory (must not exist or be empty)")
     p.add_argument(
@@ -125,7 +128,7 @@ def _add_resume(sub) -> None:
         "is identical to an uninterrupted run.",
     )
     p.add_argument("run_dir", help="the run directory")
-    p.add_argument("--workers", type=_positive_int, help="worker processes (results unchanged)")
+    p.add_argument("--workers", type=_workers, help="worker processes (results unchanged)")
     _add_backend_arguments(p, "(results unchanged)")
     p.add_argument(
         "--force",
@@ -147,9 +150,9 @@ def _add_replay(sub) -> None:
     p.add_argument("--video", metavar="FILE", help="also write a video (.mp4 or .gif)")
     p.add_argument(
         "--fps",
-        type=_positive_int,
+        type=argument_type(Int(1, MAX_FPS)),
         default=25,
-        help="video frames per simulated second (default 25)",
+        help=f"video frames per simulated second (default 25, at most {MAX_FPS})",
     )
     p.add_argument("--viewer", action="store_true", help="watch it in the MuJoCo viewer")
     p.add_argument(
@@ -194,9 +197,17 @@ def _command_in(argv: Sequence[str]) -> str | None:
     return next((word for word in argv if not word.startswith("-")), None)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose bad input is one line (what, and where help is; argparse prints
+    the usage first), exit 2; each subcommand's parser is one too."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     """The parser; ``argv`` tells which delegated subcommand, if any, needs its arguments."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="evolve",
         description="Tune HUNTER's gait with a genetic algorithm (DEAP) on the "
         "Gymnasium env, in parallel, resumably.",

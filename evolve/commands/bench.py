@@ -53,15 +53,17 @@ import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Annotated
 
 import gymnasium as gym
 import mujoco
 import numpy as np
+from pydantic import Field
 
 from evolve.commands.tables import format_table
 from evolve.config.bundled import directory as configs_directory
-from evolve.config.errors import ConfigError
 from evolve.config.load import load_config
+from evolve.config.validation import Int, PositiveReal, argument_type
 from evolve.evaluation.batch import evaluate_genes
 from evolve.evaluation.fitness import EvalSpec
 from evolve.evaluation.scenarios import DEFAULT_HELD_OUT_RANDOMIZE, make_scenarios, tuning_seeds
@@ -108,6 +110,11 @@ ENV_ID = "HunterSlope-v0"
 SCENARIOS = 4
 #: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
 YAW_CONFIG = "yaw.yaml"
+#: --evals at most: each is a full episode (about a second of a core), run ROUNDS times on 1 and
+#: on 2 workers, and the genomes are drawn as one array first
+MAX_EVALS = 1000
+#: --seconds at most: each of ROUNDS rounds runs five measurements of seconds / ROUNDS
+MAX_SECONDS = 600.0
 
 
 def raw_steps_per_s(seconds: float) -> float:
@@ -365,30 +372,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--seconds",
-        type=float,
+        type=argument_type(Annotated[PositiveReal, Field(le=MAX_SECONDS)]),
         default=6.0,
         help="wall seconds for each of the raw, env, replay and two-process replay "
-        "measurements (default 6)",
+        f"measurements (default 6, at most {MAX_SECONDS:g})",
     )
     parser.add_argument(
         "--evals",
-        type=int,
+        type=argument_type(Int(2, MAX_EVALS)),  # at least 2: two workers need work
         default=16,
         help="full episodes evaluated with 1 and with 2 workers (default 16, one "
-        "generation of configs/yaw.yaml); a quarter of them, 4 scenarios each, for the "
-        "randomized scenarios",
+        "generation of configs/yaw.yaml, at least 2, at most "
+        f"{MAX_EVALS}); a quarter of them, 4 scenarios each, for the randomized scenarios",
     )
 
 
 def main(args: argparse.Namespace) -> int:
-    """Measure and print; 0 on success (bad arguments raise ConfigError)."""
-    problems = []
-    if not args.seconds > 0:
-        problems.append(f"--seconds must be > 0, got {args.seconds}")
-    if args.evals < 2:
-        problems.append(f"--evals must be >= 2 (two workers need work), got {args.evals}")
-    if problems:
-        raise ConfigError(problems, source="evolve bench")
+    """Measure and print; 0 on success (bad arguments are refused by the parser)."""
     meter = Meter("bench", MEASUREMENTS, "measurements", every_s=5.0)
     result = run_bench(args.seconds, args.evals, meter)
     output(json.dumps(result) if args.json else format_result(result))

@@ -41,9 +41,9 @@ from evolve.commands.plots import plot_evaluate
 from evolve.commands.tables import format_table
 from evolve.config.envs import EnvLookupError, env_info, probe_env
 from evolve.config.errors import EXIT_OK, ConfigError
-from evolve.config.schema import RUN_CONFIG_FILE
+from evolve.config.load import backend_fields, load_run_config
+from evolve.config.schema import RUN_CONFIG_FILE, Workers
 from evolve.config.validation import Int, argument_type
-from evolve.config.yamlio import read_config_file
 from evolve.evaluation import backends, fitness
 from evolve.evaluation.policy import Policy, SB3Policy
 from evolve.evaluation.scenarios import (
@@ -122,7 +122,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--workers",
-        type=argument_type(Int(1)),
+        type=argument_type(Workers),
         metavar="W",
         help="worker processes (default: the run's)",
     )
@@ -193,17 +193,20 @@ def reset_options(best: Mapping[str, Any], names: Sequence[str]) -> dict[str, di
 
 
 def _run_settings(best: Mapping[str, Any], args: argparse.Namespace) -> tuple[str, int, dict]:
-    """(backend, workers, options): the command line's, else the run's config.yaml's."""
-    config_file = Path(best["file"]).parent / RUN_CONFIG_FILE
-    run = read_config_file(config_file) if config_file.is_file() else {}
-    run = run if isinstance(run, dict) else {}
-    backend = "dask" if args.scheduler else (args.backend or run.get("backend") or "process")
-    workers = args.workers or run.get("workers") or 2
+    """(backend, workers, options): the command line's, else those of the run's config.yaml
+    (validated: a run directory may come from anyone), else the defaults."""
+    folder = Path(best["file"]).parent
+    fields = backend_fields(args.backend, args.scheduler)
+    if (folder / RUN_CONFIG_FILE).is_file():
+        run = load_run_config(folder, workers=args.workers, **fields)
+        backend, workers = run.backend, run.workers
+        scheduler, start_method = run.scheduler, run.start_method
+    else:  # a best.json alone
+        backend, workers = fields["backend"] or "process", args.workers or 2
+        scheduler, start_method = fields["scheduler"], None
     if backend == "dask":
-        options = {"scheduler": args.scheduler or run.get("scheduler")}
-    else:
-        options = {"start_method": run.get("start_method")}
-    return backend, int(workers), options
+        return backend, workers, {"scheduler": None if scheduler == "local" else scheduler}
+    return backend, workers, {"start_method": start_method}
 
 
 # -- results ---------------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ control step and changes nothing.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -29,6 +30,12 @@ from evolve.ga.progress import Meter
 
 #: how often a replay shows its progress (s): a short one shows none
 PROGRESS_EVERY_S = 2.0
+#: the most video frames per simulated second --fps asks for: the frames are held in memory
+#: until the video is written (640 x 480: 0.9 MB each, so about 55 MB per simulated second at
+#: 60), and the controller's rate (250 Hz) is the most there are
+MAX_FPS = 60
+#: the video formats --video writes (the file's suffix) and the package each needs
+VIDEO_FORMATS = {".mp4": "imageio_ffmpeg", ".gif": "imageio"}
 
 
 @dataclass
@@ -202,6 +209,22 @@ def replay(
         write_video(Path(video), recorder.trace.frames, fps=1.0 / (frame_every * control_dt))
         files.append(Path(video))
     return ReplayOutcome(result, recorder.trace, files, stored, scenario)
+
+
+def video_problem(path: Path) -> str | None:
+    """Why a video cannot be written to ``path`` (its suffix is not a format of
+    :data:`VIDEO_FORMATS`, or the package that writes it is missing), or None."""
+    suffix = path.suffix.lower()
+    if suffix not in VIDEO_FORMATS:
+        return (
+            f"--video {path}: not a video file evolve writes: allowed suffixes "
+            f"{', '.join(VIDEO_FORMATS)} (got {suffix!r})"
+        )
+    for package in dict.fromkeys(("imageio", VIDEO_FORMATS[suffix])):
+        if importlib.util.find_spec(package) is None:
+            name = package.replace("_", "-")
+            return f"--video {path}: writing {suffix} needs {name}: pip install {name}"
+    return None
 
 
 def write_video(path: Path, frames: Sequence[np.ndarray], fps: float) -> None:

@@ -18,12 +18,12 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from evolve.commands.plots import plot_fitness
-from evolve.commands.replay import fitness_matches, load_best, replay
+from evolve.commands.replay import fitness_matches, load_best, replay, video_problem
 from evolve.commands.summary import format_score, summary
 from evolve.config import bundled
 from evolve.config.envs import probe_env
 from evolve.config.errors import EXIT_INTERRUPTED, EXIT_OK, ConfigError
-from evolve.config.load import load_config, load_run_config
+from evolve.config.load import backend_fields, load_config, load_run_config
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
 from evolve.evaluation import backends
 from evolve.evaluation.fitness import EvalSpec
@@ -147,22 +147,6 @@ def _what_is_saved(run_dir: Path) -> str:
 
 
 # -- the commands ----------------------------------------------------------------------------------
-def _backend_fields(args: argparse.Namespace) -> dict:
-    """--backend / --scheduler as config fields: a scheduler address implies the dask backend,
-    and --backend process drops a scheduler the config may name."""
-    backend, scheduler = args.backend, args.scheduler
-    if scheduler is not None:
-        if backend not in (None, "dask"):
-            raise ConfigError(
-                [f"--scheduler is an option of the dask backend, not of --backend {backend}"],
-                "command line",
-            )
-        backend = "dask"
-    elif backend == "process":
-        scheduler = "local"
-    return {"backend": backend, "scheduler": scheduler}
-
-
 def run_command(args: argparse.Namespace) -> int:
     config = load_config(
         bundled.config_path(args.config),
@@ -170,7 +154,7 @@ def run_command(args: argparse.Namespace) -> int:
         probe=True,
         seed=args.seed,
         workers=args.workers,
-        **_backend_fields(args),
+        **backend_fields(args.backend, args.scheduler),
     )
     spec = EvalSpec.from_config(config)  # the run's one spec: the workers' and the loop's
     # --out is checked and the directory made before any worker starts; what was made for the
@@ -224,7 +208,7 @@ def resume_command(args: argparse.Namespace) -> int:
 
 
 def _resume_locked(args: argparse.Namespace) -> int:
-    runtime = {"workers": args.workers, **_backend_fields(args)}
+    runtime = {"workers": args.workers, **backend_fields(args.backend, args.scheduler)}
     try:
         point = prepare_resume(args.run_dir, args.force, **runtime)
     except NoCheckpointYet as none_yet:  # killed before generation 1 ended: start it again
@@ -283,6 +267,8 @@ def replay_command(args: argparse.Namespace) -> int:
     window = viewer_unavailable() if args.video or args.viewer else None
     if args.video and window is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")  # no usable display: headless rendering
+    if args.video and (problem := video_problem(Path(args.video))):
+        raise ConfigError([problem], "replay")
     best, folder = load_best(Path(args.path))
     if args.viewer and window is not None:
         raise ConfigError(

@@ -61,6 +61,21 @@ def load_config(
     return validate_config(raw, str(path), probe=probe and not issues, earlier=issues)
 
 
+def backend_fields(backend: str | None, scheduler: str | None) -> dict[str, str | None]:
+    """--backend / --scheduler as config fields: a scheduler address implies the dask backend,
+    and --backend process drops a scheduler the config may name ("local")."""
+    if scheduler is not None:
+        if backend not in (None, "dask"):
+            raise ConfigError(
+                [f"--scheduler is an option of the dask backend, not of --backend {backend}"],
+                "command line",
+            )
+        backend = "dask"
+    elif backend == "process":
+        scheduler = "local"
+    return {"backend": backend, "scheduler": scheduler}
+
+
 def load_run_config(run_dir: str | Path, **runtime: Any) -> RunConfig:
     """The resolved config of a run directory; ``runtime`` may change how the run executes
     (workers, backend, scheduler: :data:`RUNTIME_FIELDS`), never what it computes."""

@@ -37,6 +37,17 @@ RUNTIME_FIELDS = (
 #: the resolved config in a run directory (every setting explicit)
 RUN_CONFIG_FILE = "config.yaml"
 
+# -- the sizes a user can ask for, at most (the config, and the commands' options) -------------
+#: worker processes (of a run, evolve evaluate and evolve reproduce): past a few per core they
+#: only cost memory and start-up, and a cluster of 512 is beyond what evolve was tried on
+MAX_WORKERS = 512
+#: individuals per generation, and generations: the population is built before generation 1
+#: (a billion took minutes and gigabytes before any evaluation), and 10 000 x 10 000 episodes
+#: are years of a core's time
+MAX_POPULATION = MAX_GENERATIONS = 10_000
+#: a number of worker processes
+Workers = Int(1, MAX_WORKERS)
+
 
 class EnvConfig(Model):
     """Which env, and the keyword arguments handed to ``gym.make`` untouched."""
@@ -65,9 +76,9 @@ class GAConfig(Model):
     """The genetic algorithm (DEAP). Defaults: the paper's Table I where it gives a value."""
 
     #: generations evaluated, the random initial population being generation 1 (Table I: 30)
-    generations: Int(1) = 30
+    generations: Int(1, MAX_GENERATIONS) = 30
     #: individuals per generation (Table I: 16)
-    population: Int(2) = 16
+    population: Int(2, MAX_POPULATION) = 16
     #: probability that a pair is mated by bounded SBX (Table I: 0.9)
     crossover_prob: Probability = 0.9
     #: probability that an offspring goes through mutation (DEAP's mutpb)
@@ -161,7 +172,7 @@ class RunConfig(Model):
     #: the scenarios each genome is scored on and their aggregation (default: one episode)
     evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
     seed: Int(0, 2**63 - 1) = 0
-    workers: Int(1, 512) = 2
+    workers: Workers = 2
     backend: Annotated[str, BeforeValidator(_check_backend)] = "process"
     #: the dask backend's scheduler address (tcp://host:8786); None: a LocalCluster of
     #: ``workers`` processes on this machine

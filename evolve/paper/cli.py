@@ -31,6 +31,8 @@ from pathlib import Path
 
 from evolve.commands.tables import format_table
 from evolve.config.errors import ConfigError
+from evolve.config.schema import Workers
+from evolve.config.validation import argument_type
 from evolve.paper.jobs import Settings
 from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
 from evolve.paper.weights import describe
@@ -40,7 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``evolve reproduce``."""
     parser.add_argument("--out", help="output directory (default reproduce/<timestamp>)")
     parser.add_argument("--quick", action="store_true", help="short versions, for CI")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument(
+        "--workers", type=argument_type(Workers), default=2, help="worker processes (default 2)"
+    )
     parser.add_argument("--yaw-run", help="reuse a finished run of configs/yaw.yaml")
     parser.add_argument("--impedance-run", help="reuse a finished run of configs/impedance.yaml")
     parser.add_argument("--robust-run", help="reuse a finished run of configs/robust.yaml")
@@ -59,8 +63,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the report; 0 on success (bad arguments raise ConfigError)."""
-    if args.workers < 1:
-        raise ConfigError([f"--workers must be >= 1, got {args.workers}"], "evolve reproduce")
     if args.only and (args.yaw_run or args.impedance_run or args.robust_run):
         raise ConfigError(
             ["--yaw-run, --impedance-run and --robust-run belong to the full report, not --only"],

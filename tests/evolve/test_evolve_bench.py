@@ -9,8 +9,11 @@ import sys
 
 import pytest
 
+from evolve import cli
 from evolve.commands.bench import (
     KEYS,
+    MAX_EVALS,
+    MAX_SECONDS,
     MEASUREMENTS,
     RATIOS,
     ROUNDS,
@@ -50,15 +53,32 @@ def test_bench_json_has_the_keys_and_finite_values():
     assert {"python", "mujoco", "gymnasium", "deap"} <= set(result["versions"])
 
 
-def test_bench_rejects_bad_arguments():
-    for args in (["--seconds", "0"], ["--evals", "1"]):
-        out = subprocess.run(
-            [sys.executable, "-m", "evolve.cli", "bench", *args],
-            capture_output=True,
-            text=True,
-            timeout=60,
-        )
-        assert out.returncode == 2 and "must be" in out.stderr
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--seconds", "0"], "argument --seconds: Input should be greater than 0 (got '0')"),
+        (["--seconds", "inf"], "argument --seconds: Input should be a finite number (got 'inf')"),
+        (
+            ["--seconds", "1e9"],
+            f"argument --seconds: Input should be less than or equal to {MAX_SECONDS:g} "
+            "(got '1e9')",
+        ),
+        (
+            ["--evals", "1"],
+            "argument --evals: Input should be greater than or equal to 2 (got '1')",
+        ),
+        (  # the genomes would be drawn as one array of 30 GB first
+            ["--evals", "1000000000"],
+            f"argument --evals: Input should be less than or equal to {MAX_EVALS} "
+            "(got '1000000000')",
+        ),
+    ],
+)
+def test_bench_rejects_bad_arguments_before_any_measurement(args, message, capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["bench", *args])
+    assert info.value.code == 2
+    assert capsys.readouterr().err == f"evolve bench: error: {message} (see evolve bench --help)\n"
 
 
 def test_no_parallel_efficiency_is_reported_against_a_busy_core():

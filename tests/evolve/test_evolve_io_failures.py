@@ -29,6 +29,7 @@ from evolve.commands import evaluate
 from evolve.commands import replay as replay_module
 from evolve.commands.plots import plot_fitness
 from evolve.commands.summary import format_score
+from evolve.config.schema import MAX_POPULATION, MAX_WORKERS
 from evolve.ga import progress
 from evolve.ga.checkpoint import list_checkpoints
 from evolve.ga.progress import Meter
@@ -309,13 +310,67 @@ def test_replay_viewer_on_a_dead_display_exits_2_before_the_episode(fake_run, ca
 
 
 # -- 10. counts too large to hold ------------------------------------------------------------------
-def test_evaluate_refuses_more_variants_than_it_can_hold(capsys):
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["evaluate", "runs/R", "--courses", "99999999999999999999"], "argument --courses: Input "
+         "should be less than or equal to 10000 (got '99999999999999999999')"),
+        (["evaluate", "runs/R", "--workers", "10000"], f"argument --workers: Input should be "
+         f"less than or equal to {MAX_WORKERS} (got '10000')"),
+        (["run", "smoke", "--workers", "513"], "argument --workers: Input should be less than or "
+         "equal to 512 (got '513')"),
+        (["resume", "runs/R", "--workers", "513"], "argument --workers: Input should be less "
+         "than or equal to 512 (got '513')"),
+        (["reproduce", "--workers", "513"], "argument --workers: Input should be less than or "
+         "equal to 512 (got '513')"),
+        (["replay", "runs/R", "--video", "x.gif", "--fps", "100000000"], f"argument --fps: Input "
+         f"should be less than or equal to {replay_module.MAX_FPS} (got '100000000')"),
+    ],
+)  # fmt: skip
+def test_sizes_past_their_bound_are_one_line_before_anything_starts(argv, message, capsys):
     with pytest.raises(SystemExit) as info:
-        cli.main(["evaluate", "runs/R", "--courses", "99999999999999999999"])
+        cli.main(argv)
     assert info.value.code == 2
-    assert capsys.readouterr().err.endswith(
-        "argument --courses: Input should be less than or equal to 10000 "
-        "(got '99999999999999999999')\n"
+    command = f"evolve {argv[0]}"
+    assert capsys.readouterr().err == f"{command}: error: {message} (see {command} --help)\n"
+
+
+def test_a_population_past_its_bound_is_refused_before_the_run_directory(tmp_path, capsys):
+    path = write_config(tmp_path / "c.yaml", fake_config())
+    out = tmp_path / "r"
+    code, err = cli_run(capsys, "run", path, "--out", out, "--set", "ga.population=1000000000")
+    assert code == 2 and not out.exists()
+    assert err == (
+        f"evolve: {path}: 1 error\n  - ga.population: Input should be less than or equal to "
+        f"{MAX_POPULATION} (got 1000000000)\n"
+    )
+
+
+def test_evaluate_refuses_a_run_directory_that_asks_for_too_many_workers(
+    fake_run, tmp_path, capsys
+):
+    run_dir = tmp_path / "run"
+    shutil.copytree(fake_run, run_dir)
+    config = run_dir / "config.yaml"
+    config.write_text(config.read_text().replace("workers: 2", "workers: 100000"))
+    code, err = cli_run(capsys, "evaluate", run_dir, "--courses", 1)
+    assert code == 2 and not (run_dir / "evaluate" / "evaluate.json").exists()
+    assert err == (
+        f"evolve: {config}: 1 error\n  - workers: Input should be less than or equal to "
+        f"{MAX_WORKERS} (got 100000)\n"
+    )
+
+
+@pytest.mark.parametrize("video", ["out.exe", "out"])
+def test_replay_refuses_a_video_it_cannot_write_before_the_episode(
+    fake_run, tmp_path, video, capsys
+):
+    code, err = cli_run(capsys, "replay", fake_run, "--video", tmp_path / video, "--out", tmp_path)
+    assert code == 2 and list(tmp_path.iterdir()) == []  # no episode ran, no plot was drawn
+    suffix = os.path.splitext(video)[1]
+    assert err == (
+        f"evolve: replay: 1 error\n  - --video {tmp_path / video}: not a video file evolve "
+        f"writes: allowed suffixes .mp4, .gif (got {suffix!r})\n"
     )
 
 
