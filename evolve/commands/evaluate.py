@@ -18,10 +18,13 @@ Each gait runs with its own reset options: best.json's with the gait options it 
 (``gait.*`` genes or fixed values: its scenario records' ``gait``), the default and the paper's
 gait with the env's (no options). evaluate.json lists them under ``gait_options``.
 
-A policy (``--policy model.zip``: a Stable-Baselines3 model, the ``[rl]`` extra; in Python any
-callable obs -> action, ``evaluate_gaits(..., policies=...)``, evolve/evaluation/policy.py) runs
-beside them on the same scenarios, with ``--policy-env`` (JSON) set on their env, and gets a row
-of the same table.
+A policy (``--policy model.zip --trust-policy``: a Stable-Baselines3 model, the ``[rl]`` extra;
+in Python any callable obs -> action, ``evaluate_gaits(..., policies=...)``,
+evolve/evaluation/policy.py) runs beside them on the same scenarios, with ``--policy-env`` (a
+JSON object) set on their env, and gets a row of the same table. A model file holds pickles,
+which run code as it is loaded: without ``--trust-policy`` it is refused, not opened. Before
+the episodes, each policy's env is built and the policy acts once on its first scenario's
+observation, here: one that cannot be loaded or run is bad input (exit 2).
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ import numpy as np
 
 from evolve.commands.plots import plot_evaluate
 from evolve.commands.tables import format_table
-from evolve.config.envs import EnvLookupError, env_info, probe_env
+from evolve.config.envs import EnvLookupError, env_info, make_env, probe_env
 from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.load import backend_fields, load_run_config
 from evolve.config.schema import RUN_CONFIG_FILE, Workers
@@ -61,6 +64,7 @@ from evolve.ga.outputs import BEST_FILE
 from evolve.ga.progress import Meter
 from evolve.records import streams
 from evolve.records.atomicio import atomic_write, check_writable, jsonable, write_json
+from evolve.records.safejson import TooDeep, parse_json
 from evolve.records.streams import output
 from hunter_env.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES
@@ -137,14 +141,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--policy",
         metavar="ZIP",
-        help="also a Stable-Baselines3 model (needs the [rl] extra), row 'policy'",
+        help="also a Stable-Baselines3 model (needs the [rl] extra and --trust-policy), row "
+        "'policy'",
+    )
+    p.add_argument(
+        "--trust-policy",
+        action="store_true",
+        help="load --policy: a model file holds pickles that run code as it is loaded, so "
+        "only for a file you made or trust",
     )
     p.add_argument(
         "--policy-algorithm", default="PPO", metavar="NAME", help="its SB3 class (default PPO)"
     )
     p.add_argument(
         "--policy-env",
-        type=json.loads,
+        type=env_arguments,
         default={},
         metavar="JSON",
         help='env arguments for the policy, e.g. \'{"observation_mode": "cycle"}\'',
@@ -154,6 +165,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 # -- inputs ----------------------------------------------------------------------------------------
+def env_arguments(text: str) -> dict[str, Any]:
+    """argparse ``type=`` of ``--policy-env``: a JSON object of env arguments."""
+    try:
+        value = parse_json(text.encode())
+    except (ValueError, TooDeep) as exc:  # JSONDecodeError, UnicodeDecodeError
+        raise argparse.ArgumentTypeError(f"not JSON: {exc} (got {text!r})") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(
+            'not a JSON object of env arguments, e.g. \'{"observation_mode": "cycle"}\' '
+            f"(got {text!r})"
+        )
+    return value
+
+
 def read_best(path: Path) -> dict:
     """best.json (of a run directory, or the file), or ConfigError naming the file and what is
     wrong with it (:func:`evolve.ga.best.read_best`)."""
@@ -307,6 +332,40 @@ def _probe(scenarios: Sequence[Scenario]) -> None:
         raise ConfigError(problems, "evaluate")
 
 
+def _try_policies(policies: Mapping[str, Policy], scenario: Scenario) -> None:
+    """Each policy's env on ``scenario`` (with its env arguments) and its first action there,
+    in this process: a policy whose env arguments the env refuses, or that cannot be loaded (a
+    missing package, an unknown algorithm) or run (an observation or action of another shape),
+    is bad input, found before the episodes (exit 2)."""
+    problems = []
+    for name, policy in policies.items():
+        sc = policy.scenario(scenario)
+        where = f"policy {name!r} ({policy.source or type(policy.act).__name__})"
+        try:
+            env = make_env(sc.env_id, sc.env_kwargs, sc.max_episode_steps)
+        except Exception as exc:  # noqa: BLE001 - the env's own words for what it refuses
+            problems.append(
+                f"{where}: gym.make({sc.env_id!r}, ...) with its env arguments "
+                f"{json.dumps(dict(policy.env_kwargs))} failed: {type(exc).__name__}: {exc}"
+            )
+            continue
+        try:
+            obs, _ = env.reset(seed=sc.reset_seed)
+            action = np.shape(policy.act(obs))
+        except Exception as exc:  # noqa: BLE001 - whatever loading or running it raises
+            problems.append(f"{where}: cannot be run: {type(exc).__name__}: {exc}")
+            continue
+        finally:
+            env.close()
+        if action != env.action_space.shape:
+            problems.append(
+                f"{where}: its action has shape {action}, {sc.env_id}'s action space "
+                f"{env.action_space.shape}"
+            )
+    if problems:
+        raise ConfigError(problems, "evaluate")
+
+
 def run_episodes(
     backend: backends.Backend, spec: HeldOutSpec, items: list, progress=None
 ) -> list[fitness.EvalResult]:
@@ -347,7 +406,9 @@ def evaluate_gaits(
     if best.get("reset_seed") is not None:
         tuning = sorted(set(tuning) | {int(best["reset_seed"])})
     assert not set(tuning) & {sc.reset_seed for sc in scenarios}  # by construction
+    policies = dict(policies or {})
     _probe(scenarios)
+    _try_policies(policies, scenarios[0])
     actions = gaits(best, info.action_names)
     if only is not None:
         actions = {g: a for g, a in actions.items() if g in only}
@@ -355,7 +416,6 @@ def evaluate_gaits(
     options = reset_options(best, actions)
     items = [(action, sc, options[g]) for g, action in actions.items() for sc in scenarios]
     labels = [(gait, sc) for gait in actions for sc in scenarios]
-    policies = dict(policies or {})
     items += [(p.act, p.scenario(sc), None) for p in policies.values() for sc in scenarios]
     labels += [(name, sc) for name in policies for sc in scenarios]
     name, workers, settings = _run_settings(best, args)
@@ -394,23 +454,32 @@ def evaluate_gaits(
 
 
 def command_line_policies(args: argparse.Namespace) -> dict[str, Policy]:
-    """The ``--policy`` of the command line, as :func:`evaluate_gaits` takes it."""
+    """The ``--policy`` of the command line, as :func:`evaluate_gaits` takes it: refused unless
+    ``--trust-policy`` says to load it (:mod:`evolve.evaluation.policy`: the file is code)."""
     if not getattr(args, "policy", None):
         return {}
     try:
         act = SB3Policy(args.policy, args.policy_algorithm)
     except FileNotFoundError as exc:
         raise ConfigError([str(exc)], "evaluate") from None
+    if not args.trust_policy:
+        raise ConfigError(
+            [
+                f"--policy {args.policy}: a Stable-Baselines3 model file holds pickles, which "
+                "run code as the file is loaded; evolve loads one only when told to: add "
+                "--trust-policy if you made the file or trust where it came from"
+            ],
+            "evaluate",
+        )
     return {"policy": Policy(act, args.policy_env, args.policy)}
 
 
 def main(args: argparse.Namespace) -> int:
+    policies = command_line_policies(args)
     best = read_best(Path(args.path))
     out_dir = Path(args.out) if args.out else Path(best["file"]).parent / OUT_DIR
     check_writable(out_dir)  # before the episodes: a read-only or full --out fails now
-    result = evaluate_gaits(
-        best, args, progress=streams.problem, policies=command_line_policies(args)
-    )
+    result = evaluate_gaits(best, args, progress=streams.problem, policies=policies)
     write_json(out_dir / JSON_FILE, result)
     text = tables(result["summary"], markdown=False)
     source = "the run's" if result["randomize_from"] == "run" else "the default"

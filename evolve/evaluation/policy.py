@@ -9,7 +9,9 @@ processes) and the env arguments it was made for (e.g. ``observation_mode="cycle
 its fitness the same ``info["S_t"]`` (the env's score does not depend on its reward mode).
 
 :class:`SB3Policy` loads a Stable-Baselines3 ``.zip`` (the optional ``[rl]`` extra) once per
-process and acts deterministically.
+process and acts deterministically. Such a file is code: its ``data`` entry holds pickles
+(the policy class, the learning-rate schedule, ...) that run as the file is loaded, so a caller
+loads one only from a source it trusts (``evolve evaluate`` asks for ``--trust-policy``).
 """
 
 from __future__ import annotations
@@ -55,6 +57,23 @@ class Hold:
         return self.action
 
 
+def sb3_algorithm(stable_baselines3: Any, name: str) -> type:
+    """The Stable-Baselines3 algorithm class called ``name`` (PPO, SAC, ...); ValueError naming
+    the ones there are for any other name."""
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
+    known = sorted(
+        n
+        for n, value in vars(stable_baselines3).items()
+        if isinstance(value, type) and issubclass(value, BaseAlgorithm)
+    )
+    if name not in known:
+        raise ValueError(
+            f"{name!r} is not an algorithm of stable-baselines3; its algorithms: {', '.join(known)}"
+        )
+    return getattr(stable_baselines3, name)
+
+
 class SB3Policy:
     """A Stable-Baselines3 model file as a policy: ``predict(obs, deterministic=True)`` of the
     model ``algorithm`` (an SB3 class name, "PPO" by default) saved. Pickles by its path and
@@ -64,7 +83,8 @@ class SB3Policy:
         self.path = str(Path(path).resolve())
         self.algorithm = algorithm
         if not Path(self.path).is_file():
-            raise FileNotFoundError(f"policy file {self.path} does not exist")
+            what = "is not a regular file" if Path(self.path).exists() else "does not exist"
+            raise FileNotFoundError(f"policy file {self.path} {what}")
 
     def _model(self) -> Any:
         key = (self.path, Path(self.path).stat().st_mtime)
@@ -77,8 +97,9 @@ class SB3Policy:
                     f"loading {self.path} needs stable-baselines3: pip install -e '.[rl]'"
                 ) from exc
             torch.set_num_threads(1)
-            algorithm = getattr(stable_baselines3, self.algorithm)
-            _LOADED[key] = algorithm.load(self.path, device="cpu")
+            _LOADED[key] = sb3_algorithm(stable_baselines3, self.algorithm).load(
+                self.path, device="cpu"
+            )
         return _LOADED[key]
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:

@@ -6,8 +6,13 @@ input exits 2 naming the file."""
 from __future__ import annotations
 
 import argparse
+import base64
+import contextlib
 import importlib.util
 import json
+import pickle
+import sys
+import zipfile
 
 import evolve_fake_env as fake
 import numpy as np
@@ -17,6 +22,7 @@ from evolve_testutil import fake_config, requires_real_env
 
 from evolve import cli
 from evolve.commands.evaluate import COLUMNS, evaluate_gaits, read_best
+from evolve.config.errors import ConfigError
 from evolve.config.load import validate_config
 from evolve.evaluation import scenarios
 from evolve.evaluation.policy import Hold, Policy
@@ -211,7 +217,7 @@ def test_an_sb3_model_file_is_judged_from_the_command_line(real_run, tmp_path, c
     run_dir = real_run
     result = evaluate_json(
         capsys, run_dir, "--courses", 1, "--max-episode-steps", 2, "--workers", 1,
-        "--policy", tmp_path / "model.zip", "--policy-env", json.dumps(learning),
+        "--policy", tmp_path / "model.zip", "--trust-policy", "--policy-env", json.dumps(learning),
     )  # fmt: skip
     rows = [e for e in result["episodes"] if e["gait"] == "policy"]
     assert [(e["course"], e["status"], e["steps"]) for e in rows] == [
@@ -224,6 +230,121 @@ def test_an_sb3_model_file_is_judged_from_the_command_line(real_run, tmp_path, c
 def test_a_missing_policy_file_is_bad_input(k2_run, capsys):
     assert cli.main(["evaluate", str(k2_run), "--policy", "nowhere.zip", "--courses", "1"]) == 2
     assert "nowhere.zip does not exist" in capsys.readouterr().err
+
+
+class _Marker:
+    """Unpickled, it creates the file ``path`` (what any code in a pickle could do instead)."""
+
+    def __init__(self, path) -> None:
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+def crafted_model(path, marker) -> None:
+    """A zip in Stable-Baselines3's format whose ``data`` entry holds pickles (as SB3 writes its
+    policy class and learning-rate schedule) that create ``marker`` when they are loaded."""
+    payload = base64.b64encode(pickle.dumps(_Marker(marker))).decode()
+    data = {
+        "policy_class": {":type:": "<class 'abc.ABCMeta'>", ":serialized:": payload},
+        "lr_schedule": {":type:": "<class 'function'>", ":serialized:": payload},
+    }
+    with zipfile.ZipFile(path, "w") as zf:
+        zf.writestr("data", json.dumps(data))
+        zf.writestr("_stable_baselines3_version", "2.9.2")
+
+
+def test_a_policy_file_is_code_and_is_refused_unless_trusted(k2_run, tmp_path, capsys):
+    model, marker = tmp_path / "model.zip", tmp_path / "MARKER"
+    crafted_model(model, marker)
+    args = ["evaluate", k2_run, "--policy", model, "--courses", 1, "--out", tmp_path / "out"]
+    assert cli.main([str(a) for a in args]) == 2
+    assert capsys.readouterr().err == (
+        f"evolve: evaluate: 1 error\n  - --policy {model}: a Stable-Baselines3 model file holds "
+        "pickles, which run code as the file is loaded; evolve loads one only when told to: "
+        "add --trust-policy if you made the file or trust where it came from\n"
+    )
+    assert not marker.exists() and not (tmp_path / "out").exists()  # nothing ran, nothing written
+
+
+def test_the_crafted_policy_file_does_run_code_when_stable_baselines3_loads_it(tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")  # what the test above keeps from happening
+    model, marker = tmp_path / "model.zip", tmp_path / "MARKER"
+    crafted_model(model, marker)
+    with contextlib.suppress(Exception):  # what the pickles build is no model
+        sb3.PPO.load(model, device="cpu")
+    assert marker.exists()
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--policy-env", "[1,2]"], "argument --policy-env: not a JSON object of env arguments, "
+         "e.g. '{\"observation_mode\": \"cycle\"}' (got '[1,2]')"),
+        (["--policy-env", "{x"], "argument --policy-env: not JSON: Expecting property name "
+         "enclosed in double quotes: line 1 column 2 (char 1) (got '{x')"),
+    ],
+)  # fmt: skip
+def test_policy_env_arguments_are_a_json_object(argv, message, capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["evaluate", "runs/R", "--policy", "m.zip", *argv])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err == f"evolve evaluate: error: {message} (see evolve evaluate --help)\n"
+
+
+def policy_refused(capsys, run_dir, tmp_path, *argv) -> str:
+    """evaluate with a trusted --policy (any file: it is refused before it is read) and
+    ``argv``: exits 2 before the episodes; its message."""
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"not read")
+    out = tmp_path / "out"
+    args = ["evaluate", run_dir, "--policy", model, "--trust-policy", "--out", out, *argv]
+    assert cli.main([str(a) for a in args]) == 2
+    assert not (out / "evaluate.json").exists()
+    return capsys.readouterr().err
+
+
+def test_a_policy_whose_env_arguments_the_env_refuses_is_bad_input(k2_run, tmp_path, capsys):
+    err = policy_refused(capsys, k2_run, tmp_path, "--policy-env", '{"frob": 1}')
+    assert err.startswith(
+        f"evolve: evaluate: 1 error\n  - policy 'policy' ({tmp_path / 'model.zip'}): gym.make("
+        f"'{fake.QUALIFIED_ID}', ...) with its env arguments {{\"frob\": 1}} failed: TypeError: "
+    )
+
+
+def test_a_policy_without_stable_baselines3_is_bad_input(k2_run, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # as if it were not installed
+    err = policy_refused(capsys, k2_run, tmp_path)
+    assert err == (
+        f"evolve: evaluate: 1 error\n  - policy 'policy' ({tmp_path / 'model.zip'}): cannot be "
+        f"run: ImportError: loading {tmp_path / 'model.zip'} needs stable-baselines3: "
+        "pip install -e '.[rl]'\n"
+    )
+
+
+def test_an_unknown_policy_algorithm_is_bad_input(k2_run, tmp_path, capsys):
+    pytest.importorskip("stable_baselines3")
+    err = policy_refused(capsys, k2_run, tmp_path, "--policy-algorithm", "__import__")
+    assert err.endswith(
+        "cannot be run: ValueError: '__import__' is not an algorithm of stable-baselines3; its "
+        "algorithms: A2C, DDPG, DQN, PPO, SAC, TD3\n"
+    )
+
+
+def test_a_policy_whose_action_does_not_fit_the_env_is_refused_before_the_episodes(k2_run):
+    args = argparse.Namespace(
+        courses=2, seed=0, course=None, workers=1, backend="process", scheduler=None,
+        max_episode_steps=None,
+    )  # fmt: skip
+    short = {"short": Policy(Hold(np.zeros(3)), source="three numbers")}
+    with pytest.raises(ConfigError) as info:
+        evaluate_gaits(read_best(k2_run), args, policies=short)
+    assert str(info.value) == (
+        "evaluate: 1 error\n  - policy 'short' (three numbers): its action has shape (3,), "
+        f"{fake.QUALIFIED_ID}'s action space (6,)"
+    )
 
 
 def test_the_tuned_gait_runs_with_its_gait_options_the_others_with_the_envs(tmp_path, capsys):
