@@ -36,7 +36,7 @@ from evolve.commands import runs
 from evolve.commands.replay import MAX_FPS
 from evolve.config import bundled
 from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
-from evolve.config.schema import Workers
+from evolve.config.schema import Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation.backends import BackendStartError, WorkerCrashError
 from evolve.ga.run import RunError
@@ -87,6 +87,7 @@ def _add_backend_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=scheduler_argument,
         metavar="ADDRESS",
         help="a Dask scheduler to evaluate on, e.g. tcp://10.0.0.5:8786 (implies "
         "--backend dask; 'local': a LocalCluster of --workers processes here; "

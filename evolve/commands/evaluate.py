@@ -45,7 +45,7 @@ from evolve.commands.tables import format_table
 from evolve.config.envs import EnvLookupError, env_info, make_env, probe_env
 from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.load import backend_fields, load_run_config
-from evolve.config.schema import RUN_CONFIG_FILE, Workers
+from evolve.config.schema import RUN_CONFIG_FILE, Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation import backends, fitness
 from evolve.evaluation.policy import Policy, SB3Policy
@@ -131,7 +131,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="worker processes (default: the run's)",
     )
     p.add_argument("--backend", choices=tuple(backends.BACKENDS), help="default: the run's")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (implies dask)")
+    p.add_argument(
+        "--scheduler",
+        type=scheduler_argument,
+        metavar="ADDRESS",
+        help="a Dask scheduler (implies dask; 'local': a LocalCluster here)",
+    )
     p.add_argument(
         "--max-episode-steps",
         type=argument_type(Int(1)),

@@ -6,6 +6,7 @@ file is :mod:`evolve.config.load`.
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import re
@@ -149,6 +150,16 @@ def _check_scheduler(value: Any) -> str | None:
             "'local' for a LocalCluster on this machine"
         )
     return value
+
+
+def scheduler_argument(text: str) -> str:
+    """argparse ``type=`` of ``--scheduler``: the address as given (``local`` too), if it is one
+    the config's ``scheduler`` takes (:func:`_check_scheduler`)."""
+    try:
+        _check_scheduler(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (got {text!r})") from None
+    return text
 
 
 class RunConfig(Model):

@@ -36,6 +36,8 @@ from evolve.config.validation import argument_type
 from evolve.paper.jobs import Settings
 from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
 from evolve.paper.weights import describe
+from evolve.records.atomicio import check_writable
+from evolve.records.streams import output
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -75,16 +77,17 @@ def main(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("reproduce") / time.strftime("%Y%m%d-%H%M%S")
     if out.exists() and any(out.iterdir()):
         raise ConfigError([f"--out {out}: exists and is not empty"], "evolve reproduce")
+    check_writable(out)  # before the studies: a read-only or full --out fails now
     settings = Settings(quick=args.quick, workers=args.workers)
     if args.only == "convergence":
         results = reproduce_convergence(out, settings)
-        print(
+        output(
             f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
             f"{results['meta']['wall_s'] / 60:.1f} min"
         )
         for course, verdict in results["convergence"]["verdicts"].items():
             state = "converged" if verdict["converged"] else "NOT converged"
-            print(
+            output(
                 f"  {course}: fewest reached {verdict['min_reached_share']:.0%}, yaw spread "
                 f"{verdict['yaw_spread_deg']:.1f} deg: {state}"
             )
@@ -92,19 +95,19 @@ def main(args: argparse.Namespace) -> int:
     if args.only == "weights":
         episodes = Path(args.episodes) if args.episodes else None
         results = reproduce_weights(out, settings, episodes)
-        print(
+        output(
             f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
             f"{results['meta']['wall_s'] / 60:.1f} min"
         )
         _print_weights(results["weights"])
         return 0
     results = reproduce(out, settings, args.yaw_run, args.impedance_run, args.robust_run)
-    print(
+    output(
         f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
         f"{results['meta']['wall_s'] / 60:.1f} min"
     )
     claims = [(claim["verdict"], claim["claim"]) for claim in results["claims"]]
-    print(format_table(None, claims, align="rl", indent="  "))
+    output(format_table(None, claims, align="rl", indent="  "))
     _print_weights(results["weights"])
     return 0
 
@@ -116,7 +119,7 @@ def _print_weights(study: dict) -> None:
     def rho(row: dict) -> str:
         return "-" if row["rho"] is None else f"{row['rho']:+.3f}"
 
-    print(
+    output(
         f"weights: chosen {describe(chosen)} (rho {rho(chosen)}; current defaults "
         f"{describe(today)}: rho {rho(today)})"
     )

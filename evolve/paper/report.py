@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from evolve.commands.tables import format_table
+from evolve.records.atomicio import atomic_write
 
 
 def md_table(header: Sequence[Any], rows: Sequence[Sequence[Any]]) -> str:
@@ -40,8 +41,9 @@ class Report:
         self.results[key] = results
 
     def write(self, head: str) -> tuple[Path, Path]:
-        """report.md (``head``, then the sections) and results.json; returns their paths."""
+        """report.md (``head``, then the sections) and results.json, each written whole or not
+        at all; returns their paths."""
         report, results = self.out / "report.md", self.out / "results.json"
-        report.write_text(head + "\n" + "\n".join(self.sections))
-        results.write_text(json.dumps(self.results, indent=1, default=float))
+        atomic_write(report, head + "\n" + "\n".join(self.sections))
+        atomic_write(results, json.dumps(self.results, indent=1, default=float))
         return report, results

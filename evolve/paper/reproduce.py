@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from evolve.ga.progress import Meter
 from evolve.paper.claims import as_results, claims_section, judge
 from evolve.paper.convergence import exp_convergence
 from evolve.paper.deviations import exp_deviations
@@ -20,6 +21,7 @@ from evolve.paper.jobs import NOISE_RAD, JobRunner, Settings
 from evolve.paper.report import Report
 from evolve.paper.searches import QUICK_GA, exp_impedance, exp_yaw, ga_run
 from evolve.paper.weights import exp_weights
+from evolve.records import streams
 from evolve.records.provenance import versions
 
 #: the robust search of a quick report: the quick GA on 2 scenarios
@@ -32,6 +34,9 @@ SIMULATIONS = (
     ("6 slope 2", exp_slope2),
     ("7 deviations", exp_deviations),
 )
+#: the sections of the full report: the three GA runs, the yaw and impedance studies, the
+#: simulations, the weights, the held-out test and the convergence study
+SECTIONS = 3 + 2 + len(SIMULATIONS) + 3
 
 
 def reproduce(
@@ -47,13 +52,16 @@ def reproduce(
     report = Report(out)
     start = time.perf_counter()
     timings: dict[str, float] = {}
+    meter = Meter("reproduce", SECTIONS, "sections")
 
     def timed(name: str, fn: Callable[[], Any]) -> Any:
+        """One section, its start and end on stderr, then the report's progress and ETA."""
         t0 = time.perf_counter()
-        print(f"reproduce: {name} ...", flush=True)
+        streams.problem(f"reproduce: {name} ...")
         value = fn()
         timings[name] = time.perf_counter() - t0
-        print(f"reproduce: {name} done in {timings[name]:.0f} s", flush=True)
+        streams.problem(f"reproduce: {name} done in {timings[name]:.0f} s")
+        meter.update(len(timings))
         return value
 
     runs = {

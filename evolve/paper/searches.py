@@ -27,6 +27,7 @@ from evolve.paper.facts import (
 )
 from evolve.paper.jobs import Job, JobRunner, Settings, pairs, summarize
 from evolve.paper.report import Report, md_table
+from evolve.records import streams
 
 #: the GA of a quick report: 2 generations of 4
 QUICK_GA = ("ga.generations=2", "ga.population=4", "ga.hall_of_fame=2")
@@ -63,7 +64,7 @@ def ga_run(
     )
     run_dir = out / f"ga-{config_name}"
     run_dir.mkdir(parents=True, exist_ok=False)
-    start(config, run_dir, progress=lambda line: print(f"  [{config_name}] {line}"))
+    start(config, run_dir, progress=lambda line: streams.problem(f"  [{config_name}] {line}"))
     # the run's figure, as `evolve run` draws it (the GA core draws none)
     plot_fitness(read_logbook(run_dir / LOGBOOK_FILE), run_dir / FITNESS_FIGURE, config.fitness)
     return run_dir

@@ -14,7 +14,6 @@ It is also a section of the full ``evolve reproduce`` (:func:`exp_weights`).
 
 from __future__ import annotations
 
-import csv
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -28,7 +27,7 @@ from evolve.commands.plots import plot_weight_study
 from evolve.paper import weights_grid as wg
 from evolve.paper import weights_sweep as ws
 from evolve.paper.report import Report, md_table
-from evolve.records.atomicio import jsonable
+from evolve.records.atomicio import jsonable, write_csv
 from hunter_env.score import ScoreParams
 
 GRID_FILE, FIGURE_FILE = "weights_grid.csv", "weights.png"
@@ -36,18 +35,11 @@ GRID_FILE, FIGURE_FILE = "weights_grid.csv", "weights.png"
 HEADER = ("reading", "w1", "w2", "w3", "alpha1", "alpha2", "v_floor", "rho")
 
 
-def _write_grid(rows: Sequence[dict[str, Any]], path: Path) -> None:
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def run_study(
     out: Path,
     settings,
     episodes_csv: Path | None = None,
-    progress: Callable[[str], None] = print,
+    progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """The sweep (or the recorded table ``episodes_csv``: no simulation) and the grid; writes
     the episode table, the grid and the figure into ``out``; returns the study's numbers."""
@@ -66,7 +58,7 @@ def run_study(
     grid_rows = wg.study(episodes, wg.grid(defaults))
     pick, best = wg.select(grid_rows, defaults)
     grid_s = time.perf_counter() - t1
-    _write_grid(grid_rows, out / GRID_FILE)
+    write_csv(out / GRID_FILE, list(grid_rows[0]), grid_rows)
     chosen = wg.params_of(pick, defaults)
     today, mean_today = wg.judge(episodes, genomes, defaults)
     paper, mean_paper = wg.judge(episodes, genomes, replace(defaults, score_reading="paper"))

@@ -15,7 +15,6 @@ measured and the env's own Eq (4) terms (floats written as repr: they read back 
 from __future__ import annotations
 
 import csv
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -38,7 +37,9 @@ from evolve.evaluation.scenarios import (
     make_scenarios,
     outcome,
 )
+from evolve.ga.progress import Meter
 from evolve.paper import weights_grid as wg
+from evolve.records.atomicio import write_csv
 from hunter_env.actions import default_action, paper_action
 from hunter_env.names import ACTION_NAMES, FITNESS_KEYS, MEASURED_KEYS
 from hunter_env.score import Measured
@@ -152,14 +153,15 @@ def sweep(
     gaits: Sequence[Genome],
     scenarios: Sequence[Scenario],
     workers: int,
-    progress: Callable[[str], None] = print,
+    progress: Callable[[str], None] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every genome on every course, on ``workers`` processes; the table's rows."""
+    """Every genome on every course, on ``workers`` processes; the table's rows. ``progress``:
+    the sink of its progress lines (default: stderr)."""
     spec = HeldOutSpec(tuple(scenarios))
     items = [(list(g.action), sc) for g in gaits for sc in scenarios]
     results: list[fitness.EvalResult] = []
     chunk = max(4 * workers, len(items) // 10)
-    start = time.perf_counter()
+    meter = Meter("  [weights]", len(items), "episodes", sink=progress)
     with make_backend("process", spec, workers) as backend:
         for first in range(0, len(items), chunk):
             results += backend.map(
@@ -167,21 +169,16 @@ def sweep(
                 items[first : first + chunk],
                 on_lost=partial(fitness.lost_result, spec),
             )
-            progress(
-                f"  [weights] {len(results)}/{len(items)} episodes, "
-                f"{time.perf_counter() - start:.0f} s"
-            )
+            meter.update(len(results))
     labels = [(g, j, sc) for g in gaits for j, sc in enumerate(scenarios)]
     return [episode_row(g, j, sc, r) for (g, j, sc), r in zip(labels, results, strict=True)]
 
 
 # -- the episode table ---------------------------------------------------------------------------
 def write_episodes(rows: Sequence[dict[str, Any]], path: Path) -> None:
-    """The table as CSV; floats as repr, so they read back bit for bit."""
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
+    """The table as CSV, written whole or not at all; floats as repr, so they read back bit for
+    bit."""
+    write_csv(path, COLUMNS, rows)
 
 
 def _value(key: str, text: str) -> Any:

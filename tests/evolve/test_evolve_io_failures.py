@@ -33,6 +33,7 @@ from evolve.config.schema import MAX_POPULATION, MAX_WORKERS
 from evolve.ga import progress
 from evolve.ga.checkpoint import list_checkpoints
 from evolve.ga.progress import Meter
+from evolve.paper import cli as paper_cli
 from evolve.records import streams
 from hunter_env.actions import default_action
 from hunter_env.display import viewer_unavailable
@@ -223,6 +224,17 @@ def test_evaluate_json_and_show_into_a_closed_pipe_exit_141_after_writing_their_
         assert json.loads((run_dir / "evaluate" / "evaluate.json").read_text())["episodes"]
 
 
+def test_reproduce_into_a_closed_pipe_exits_141_quietly(tmp_path, capsys, monkeypatch):
+    def study(out, settings):  # the convergence study's results, without its simulations
+        verdict = {"converged": True, "min_reached_share": 1.0, "yaw_spread_deg": 2.0}
+        return {"meta": {"wall_s": 6.0}, "convergence": {"verdicts": {"slope1": verdict}}}
+
+    monkeypatch.setattr(paper_cli, "reproduce_convergence", study)
+    monkeypatch.setattr(sys, "stdout", ClosedPipe())
+    code = cli.main(["reproduce", "--only", "convergence", "--out", str(tmp_path / "r")])
+    assert code == streams.EXIT_READER_GONE and capsys.readouterr().err == ""
+
+
 def test_a_result_on_a_full_stdout_exits_2_naming_stdout(fake_run, capsys, monkeypatch):
     class Full(ClosedPipe):
         def write(self, text: str) -> int:
@@ -241,10 +253,11 @@ def test_a_scheduler_without_a_port_is_refused_at_once_without_a_traceback(tmp_p
         "run", quick_config(tmp_path), "--scheduler", address, "--out", tmp_path / "o", timeout=60
     )
     assert proc.returncode == 2
-    assert proc.stderr.splitlines()[1] == (
-        "  - scheduler: not a scheduler address: allowed [tcp|tls|ws|wss|ucx://]host:port (the "
-        "port is required, 1-65535), e.g. tcp://10.0.0.5:8786, or null / 'local' for a "
-        f"LocalCluster on this machine (got '{address}')"
+    assert proc.stderr == (  # the command line's, not the config file's
+        "evolve run: error: argument --scheduler: not a scheduler address: allowed "
+        "[tcp|tls|ws|wss|ucx://]host:port (the port is required, 1-65535), e.g. "
+        "tcp://10.0.0.5:8786, or null / 'local' for a LocalCluster on this machine (got "
+        f"'{address}') (see evolve run --help)\n"
     )
     assert "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
     assert time.monotonic() - start < 10  # no connection tried

@@ -215,6 +215,7 @@ def quick_study(tmp_path_factory):
     command = [sys.executable, "-m", "evolve.cli", "reproduce", "--only", "weights", "--quick"]
     run = subprocess.run([*command, "--out", str(out)], capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
+    assert "  [weights]: " in run.stderr and "episodes  elapsed" in run.stderr  # the progress
     return out, run.stdout
 
 
@@ -272,3 +273,17 @@ def test_bad_combinations_of_options_exit_2(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err
     assert cli.main([*argv, "--episodes", str(csv)]) == 2
     assert "not a weight study's episode table" in capsys.readouterr().err
+
+
+def test_the_tables_are_written_whole_or_not_at_all(tmp_path):
+    path = tmp_path / ws.EPISODES_FILE
+    path.write_text("the table of an earlier study\n")
+
+    def rows():  # the second row cannot be written: the study stops mid-table
+        yield {c: 1 for c in ws.COLUMNS}
+        raise RuntimeError("interrupted")
+
+    with pytest.raises(RuntimeError, match="interrupted"):
+        ws.write_episodes(rows(), path)
+    assert path.read_text() == "the table of an earlier study\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [ws.EPISODES_FILE]  # no temporary

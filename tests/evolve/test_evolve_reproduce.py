@@ -9,6 +9,8 @@ import sys
 import pytest
 from evolve_testutil import numbers
 
+from evolve.paper.reproduce import SECTIONS
+
 EXPERIMENTS = (
     "yaw",
     "impedance",
@@ -33,6 +35,7 @@ def quick_report(tmp_path_factory):
         timeout=600,
     )
     assert run.returncode == 0, run.stderr[-3000:]
+    assert f"reproduce: {SECTIONS}/{SECTIONS} sections  elapsed" in run.stderr  # the progress
     return out, run.stdout
 
 
