@@ -91,7 +91,7 @@ class Segment:
 
 def validate_segments(segments: Iterable) -> tuple[Segment, ...]:
     """Turn ``[(length_m, angle_deg), ...]`` into Segments; ValueError naming the bad segment."""
-    if isinstance(segments, (str, bytes)):
+    if isinstance(segments, (str, bytes)) or not isinstance(segments, Iterable):
         raise ValueError(
             f"course segments must be a list of (length_m, angle_deg), got {segments!r}"
         )

@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -405,6 +406,16 @@ def evaluate_gaits(
     except EnvLookupError as exc:
         raise ConfigError([f"{best['file']}: {exc}"], "evaluate") from None
     courses = list(args.course or DEFAULT_COURSES)
+    given = Counter(courses)
+    if max(given.values()) > 1:  # each would run every episode again (and hold them all)
+        raise ConfigError(
+            [
+                f"--course {c}: given {n} times; give each course once"
+                for c, n in given.items()
+                if n > 1
+            ],
+            "evaluate",
+        )
     randomize, source = randomization(best)
     scenarios = held_out(best, randomize, courses, args.courses, args.seed, args.max_episode_steps)
     tuning = sorted({int(r["reset_seed"]) for r in best.get("scenarios") or []})

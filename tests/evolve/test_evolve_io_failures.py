@@ -348,6 +348,19 @@ def test_sizes_past_their_bound_are_one_line_before_anything_starts(argv, messag
     assert capsys.readouterr().err == f"{command}: error: {message} (see {command} --help)\n"
 
 
+def test_evaluate_refuses_a_course_given_twice_before_building_its_episodes(
+    fake_run, tmp_path, capsys
+):
+    repeated = ["--course", "slope1"] * 2000  # 2000 x 10 000 x 3 episodes, held in memory
+    start = time.monotonic()
+    argv = ["evaluate", fake_run, "--courses", 10_000, "--out", tmp_path / "out", *repeated]
+    code, err = cli_run(capsys, *argv)
+    assert code == 2 and time.monotonic() - start < 5
+    assert err == (
+        "evolve: evaluate: 1 error\n  - --course slope1: given 2000 times; give each course once\n"
+    )
+
+
 def test_a_population_past_its_bound_is_refused_before_the_run_directory(tmp_path, capsys):
     path = write_config(tmp_path / "c.yaml", fake_config())
     out = tmp_path / "r"

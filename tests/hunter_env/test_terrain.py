@@ -192,6 +192,8 @@ def test_valid_edges_are_accepted():
         ([("a", "b")], r"segment 0: .* is not a pair"),
         ([None], r"segment 0: None is not a pair"),
         ("slope1", r"must be a list of \(length_m, angle_deg\)"),
+        (None, r"must be a list of \(length_m, angle_deg\), got None"),
+        (123, r"must be a list of \(length_m, angle_deg\), got 123"),
     ],
 )
 def test_bad_segments_raise_value_error_naming_segment_and_rule(segments, pattern):
