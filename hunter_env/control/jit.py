@@ -107,7 +107,12 @@ def jit(function=None, *, nogil: bool = False):
     numba.config.CACHE_DIR = CACHE_DIR  # read once, when the dispatcher picks its cache
     try:
         dispatcher = numba.njit(cache=True, nogil=nogil)(function)
-        if isinstance(getattr(dispatcher, "_cache", None), FunctionCache):
+        cache = getattr(dispatcher, "_cache", None)
+        if isinstance(cache, FunctionCache):
+            if not cache.cache_path.startswith(CACHE_DIR):
+                # CACHE_DIR cannot be used (a file is in the way): numba chose the package's own
+                # __pycache__, which is not the package's to fill
+                return numba.njit(nogil=nogil)(function)
             # the cache enable_caching() made, in the class that survives a damaged entry
             dispatcher._cache = RepairingCache(dispatcher.py_func)
         return dispatcher

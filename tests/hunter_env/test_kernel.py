@@ -199,3 +199,12 @@ def test_a_damaged_cache_is_compiled_again_with_one_warning(tmp_path):
     assert f"the compiled-code cache {copy} holds damaged files" in repaired.stderr
     again = run_python(STEP, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     assert again.returncode == 0 and "Damaged" not in again.stderr  # the entries were rewritten
+
+
+def test_a_cache_dir_that_cannot_be_used_compiles_in_memory_not_into_the_package(tmp_path):
+    in_the_way = tmp_path / "numba"
+    in_the_way.write_text("a file where the cache directory would be")
+    before = set(index_files(PACKAGE))
+    proc = run_python(STEP, NUMBA_CACHE_DIR=str(in_the_way))
+    assert proc.returncode == 0, proc.stderr
+    assert set(index_files(PACKAGE)) == before  # numba's fallback, the package's __pycache__
