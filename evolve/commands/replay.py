@@ -23,6 +23,7 @@ import numpy as np
 
 from evolve.commands.plots import plot_body_angles, plot_foot_trajectory
 from evolve.config.envs import make_env
+from evolve.config.errors import ConfigError
 from evolve.evaluation.fitness import EvalResult, recorded_gait, run_episode
 from evolve.evaluation.scenarios import Scenario, make_scenarios
 from evolve.ga.best import read_best
@@ -190,6 +191,17 @@ def replay(
             on_reset=on_reset,
             options=None if (gait := recorded_gait(best)) is None else {"gait": gait},
         )
+    except Exception as exc:
+        import mujoco  # loaded by the env by now; at import, before MUJOCO_GL is chosen, not
+
+        if video is None or not isinstance(exc, mujoco.FatalError):
+            raise
+        # at the first frame: no OpenGL here, or frames larger than it allows
+        size = f"{env.unwrapped.width} x {env.unwrapped.height} pixels"
+        raise ConfigError(
+            [f"--video {video}: {env_cfg['id']} cannot render its frames ({size}) here: {exc}"],
+            "replay",
+        ) from None
     finally:
         env.close()
     out_dir = Path(out_dir)

@@ -266,7 +266,8 @@ def replay_command(args: argparse.Namespace) -> int:
     # before MuJoCo loads (it reads MUJOCO_GL once): can a window be opened here?
     window = viewer_unavailable() if args.video or args.viewer else None
     if args.video and window is not None:
-        os.environ.setdefault("MUJOCO_GL", "egl")  # no usable display: headless rendering
+        if not os.environ.get("MUJOCO_GL", "").strip():  # unset or empty: MuJoCo's GLFW
+            os.environ["MUJOCO_GL"] = "egl"  # no usable display: headless rendering
     if args.video and (problem := video_problem(Path(args.video))):
         raise ConfigError([problem], "replay")
     best, folder = load_best(Path(args.path))

@@ -73,7 +73,8 @@ def main(args: argparse.Namespace) -> int:
     if args.episodes and args.only != "weights":
         raise ConfigError(["--episodes needs --only weights"], "evolve reproduce")
     if args.episodes and not Path(args.episodes).is_file():
-        raise ConfigError([f"--episodes {args.episodes}: no such file"], "evolve reproduce")
+        what = "not a regular file" if Path(args.episodes).exists() else "no such file"
+        raise ConfigError([f"--episodes {args.episodes}: {what}"], "evolve reproduce")
     out = Path(args.out) if args.out else Path("reproduce") / time.strftime("%Y%m%d-%H%M%S")
     if out.exists() and any(out.iterdir()):
         raise ConfigError([f"--out {out}: exists and is not empty"], "evolve reproduce")

@@ -280,6 +280,20 @@ def test_replay_names_the_code_that_changed_since_the_run(smoke_run, tmp_path):
     )
 
 
+def test_replay_of_frames_that_cannot_be_rendered_exits_2_naming_their_size(smoke_run, tmp_path):
+    best = json.loads((smoke_run / "best.json").read_text())
+    best["env"]["kwargs"] = {**best["env"].get("kwargs", {}), "width": 100_000, "height": 100_000}
+    path = tmp_path / "best.json"
+    path.write_text(json.dumps(best))
+    proc = run_evolve("replay", path, "--video", tmp_path / "v.gif", "--max-episode-steps", "1")
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines()[-1].startswith(
+        f"  - --video {tmp_path / 'v.gif'}: HunterSlope-v0 cannot render its frames "
+        "(100000 x 100000 pixels) here: "
+    )
+    assert "Traceback" not in proc.stderr and not (tmp_path / "v.gif").exists()
+
+
 def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
     video = tmp_path / "best.mp4"
     proc = run_evolve(

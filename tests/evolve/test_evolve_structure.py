@@ -167,3 +167,12 @@ def test_the_ga_core_imports_no_plotting_and_imports_at_the_top():
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+def test_the_command_line_does_not_load_mujoco_before_replay_chooses_its_gl():
+    # MuJoCo reads MUJOCO_GL once, as it loads: replay sets it (headless, for --video) first
+    code = "import sys, evolve.cli; print('mujoco' in sys.modules)"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env()
+    )
+    assert (out.returncode, out.stdout.strip()) == (0, "False"), out.stderr
