@@ -13,7 +13,6 @@ import contextlib
 import errno
 import logging
 import os
-import signal
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -52,20 +51,6 @@ from evolve.records.atomicio import check_writable, first_missing, remove_empty_
 from evolve.records.provenance import differences, result_versions
 from evolve.records.streams import output
 from hunter_env.display import viewer_unavailable
-
-
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM stops a run like Ctrl-C does (workers stopped, last checkpoint kept)."""
-
-    def handler(signum, frame):  # noqa: ARG001
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _interrupted(run_dir: Path) -> int:
@@ -178,7 +163,7 @@ def run_command(args: argparse.Namespace) -> int:
 def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
     """A new run in ``run_dir`` (made for it): lock it, start the backend, evolve, report."""
     started = False
-    with run_lock(run_dir, "run"), _sigterm_as_interrupt(), _writing_run(run_dir):
+    with run_lock(run_dir, "run"), _writing_run(run_dir):
         try:
             with backends.backend_for(config, spec) as engine:
                 started = True
@@ -216,7 +201,7 @@ def _resume_locked(args: argparse.Namespace) -> int:
     _warn(point.run_dir, point.notes)  # checkpoints skipped, temporary files removed
     config = point.config
     spec = EvalSpec.from_config(config)
-    with _sigterm_as_interrupt(), _writing_run(point.run_dir):
+    with _writing_run(point.run_dir):
         try:
             if point.state.generation >= config.ga.generations:  # nothing left to evaluate
                 state = run.resume(point, spec)
@@ -251,7 +236,7 @@ def _start_again(none_yet: NoCheckpointYet) -> int:
         ],
     )
     spec = EvalSpec.from_config(config)
-    with _sigterm_as_interrupt(), _writing_run(run_dir):
+    with _writing_run(run_dir):
         try:
             with backends.backend_for(config, spec) as engine:
                 print_progress(f"evaluating on {engine.description}")

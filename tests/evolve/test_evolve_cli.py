@@ -365,6 +365,33 @@ def test_an_env_that_always_raises_exits_1(tmp_path):
     assert "every evaluation failed, e.g. RuntimeError: injected fault" in proc.stderr
 
 
+def test_sigterm_stops_any_command_as_ctrl_c_does(smoke_run, tmp_path):
+    # every command, not only run and resume: here evaluate, in the middle of its episodes
+    argv = ["evaluate", str(smoke_run), "--courses", "50", "--out", str(tmp_path / "e")]
+    proc = subprocess.Popen(
+        evolve_command() + argv,
+        cwd=REPO,
+        env=subprocess_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while len(_children(proc.pid)) < 2:  # its workers are up: the episodes have begun
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    workers = _children(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, stderr = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert workers and not any(_alive(w) for w in workers)
+    assert not (tmp_path / "e" / "evaluate.json").exists()
+
+
 def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.Popen(
