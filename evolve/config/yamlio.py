@@ -67,6 +67,13 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict:
     out: dict = {}
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
+        if isinstance(key, (list, dict)):  # YAML's complex keys ("? [a]"): no config has one
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"a key may not be a {type(key).__name__} ({key!r})",
+                key_node.start_mark,
+            )
         if key in out:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark

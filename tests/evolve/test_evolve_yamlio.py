@@ -61,3 +61,12 @@ def test_a_config_over_1_mb_is_not_read(tmp_path, capsys):
         f"evolve: {path}: 1 error\n  - {path.stat().st_size / (1 << 20):.3g} MB, more than the "
         "1 MB that a config file may be; evolve does not read it\n"
     )
+
+
+@pytest.mark.parametrize("text", ["? [a]\n: b\n", "? {a: 1}\n: b\n", "x: {? [1, 2] : 3}\n"])
+def test_a_complex_key_is_not_valid_yaml_for_a_config(text, tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(text)
+    assert cli.main(["run", str(path)]) == 2  # not a TypeError (unhashable) from the parser
+    err = capsys.readouterr().err
+    assert err.startswith(f"evolve: {path}: 1 error\n  - not valid YAML: a key may not be a ")
