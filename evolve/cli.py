@@ -38,7 +38,7 @@ from evolve.commands import runs
 from evolve.commands.replay import MAX_FPS
 from evolve.config import bundled
 from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
-from evolve.config.schema import Workers, scheduler_argument
+from evolve.config.schema import Seed, Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation.backends import BackendStartError, WorkerCrashError
 from evolve.ga.run import RunError
@@ -78,7 +78,7 @@ DELEGATED: dict[str, tuple[str, Callable[[], ModuleType]]] = {
 # -- parser --------------------------------------------------------------------------------------
 _positive_int = argument_type(Int(1))
 _workers = argument_type(Workers)
-_seed = argument_type(Int(0))
+_seed = argument_type(Seed)
 
 
 def _add_backend_arguments(p: argparse.ArgumentParser, note: str = "") -> None:

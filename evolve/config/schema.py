@@ -48,6 +48,8 @@ MAX_WORKERS = 512
 MAX_POPULATION = MAX_GENERATIONS = 10_000
 #: a number of worker processes
 Workers = Int(1, MAX_WORKERS)
+#: a run's seed (a signed 64-bit integer's range, which every random stream derived from it takes)
+Seed = Int(0, 2**63 - 1)
 
 
 class EnvConfig(Model):
@@ -182,7 +184,7 @@ class RunConfig(Model):
     ga: GAConfig = Field(default_factory=GAConfig)
     #: the scenarios each genome is scored on and their aggregation (default: one episode)
     evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
-    seed: Int(0, 2**63 - 1) = 0
+    seed: Seed = 0
     workers: Workers = 2
     backend: Annotated[str, BeforeValidator(_check_backend)] = "process"
     #: the dask backend's scheduler address (tcp://host:8786); None: a LocalCluster of

@@ -336,6 +336,8 @@ def test_replay_viewer_on_a_dead_display_exits_2_before_the_episode(fake_run, ca
          "than or equal to 512 (got '513')"),
         (["reproduce", "--workers", "513"], "argument --workers: Input should be less than or "
          "equal to 512 (got '513')"),
+        (["run", "smoke", "--seed", str(2**64)], "argument --seed: Input should be less than or "
+         f"equal to {2**63 - 1} (got '{2**64}')"),  # the command line's, not the config's
         (["replay", "runs/R", "--video", "x.gif", "--fps", "100000000"], f"argument --fps: Input "
          f"should be less than or equal to {replay_module.MAX_FPS} (got '100000000')"),
     ],
