@@ -192,7 +192,7 @@ def replay(
             options=None if (gait := recorded_gait(best)) is None else {"gait": gait},
         )
     except Exception as exc:
-        import mujoco  # loaded by the env by now; at import, before MUJOCO_GL is chosen, not
+        import mujoco  # here, not at the top: it reads MUJOCO_GL as it loads (replay sets it)
 
         if video is None or not isinstance(exc, mujoco.FatalError):
             raise
