@@ -30,6 +30,7 @@ import argparse
 import contextlib
 import signal
 import sys
+import threading
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from types import ModuleType
@@ -231,11 +232,15 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
 @contextlib.contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
     """SIGTERM stops a command as Ctrl-C does (workers stopped; a run keeps its last checkpoint
-    and says how to continue), exit 130."""
+    and says how to continue), exit 130; in another thread than the main one (``main`` called
+    from a thread), where Python takes no signal handler, nothing changes."""
 
     def handler(signum, frame):  # noqa: ARG001
         raise KeyboardInterrupt
 
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     previous = signal.signal(signal.SIGTERM, handler)
     try:
         yield
