@@ -205,6 +205,6 @@ def test_a_cache_dir_that_cannot_be_used_compiles_in_memory_not_into_the_package
     in_the_way = tmp_path / "numba"
     in_the_way.write_text("a file where the cache directory would be")
     before = set(index_files(PACKAGE))
-    proc = run_python(STEP, NUMBA_CACHE_DIR=str(in_the_way))
+    proc = run_python(CACHE_PROBE, NUMBA_CACHE_DIR=str(in_the_way))
     assert proc.returncode == 0, proc.stderr
     assert set(index_files(PACKAGE)) == before  # numba's fallback, the package's __pycache__
