@@ -27,14 +27,19 @@ controller and the report's plotting, which ``evolve show`` does not need.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from types import ModuleType
 
 from evolve.commands import runs
+from evolve.commands.replay import MAX_FPS
 from evolve.config import bundled
 from evolve.config.errors import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_USAGE, ConfigError
+from evolve.config.schema import Seed, Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation.backends import BackendStartError, WorkerCrashError
 from evolve.ga.run import RunError
@@ -73,7 +78,8 @@ DELEGATED: dict[str, tuple[str, Callable[[], ModuleType]]] = {
 
 # -- parser --------------------------------------------------------------------------------------
 _positive_int = argument_type(Int(1))
-_seed = argument_type(Int(0))
+_workers = argument_type(Workers)
+_seed = argument_type(Seed)
 
 
 def _add_backend_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
@@ -84,6 +90,7 @@ def _add_backend_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=scheduler_argument,
         metavar="ADDRESS",
         help="a Dask scheduler to evaluate on, e.g. tcp://10.0.0.5:8786 (implies "
         "--backend dask; 'local': a LocalCluster of --workers processes here; "
@@ -102,7 +109,7 @@ def _add_run(sub) -> None:
         "config",
         help=f"a YAML config file, or the name of a bundled config: {', '.join(bundled.names())}",
     )
-    p.add_argument("--workers", type=_positive_int, help="worker processes (config: workers)")
+    p.add_argument("--workers", type=_workers, help="worker processes (config: workers)")
     p.add_argument("--seed", type=_seed, help="random seed (config: seed)")
     p.add_argument("--out", help="run directory (must not exist or be empty)")
     p.add_argument(
@@ -125,7 +132,7 @@ def _add_resume(sub) -> None:
         "is identical to an uninterrupted run.",
     )
     p.add_argument("run_dir", help="the run directory")
-    p.add_argument("--workers", type=_positive_int, help="worker processes (results unchanged)")
+    p.add_argument("--workers", type=_workers, help="worker processes (results unchanged)")
     _add_backend_arguments(p, "(results unchanged)")
     p.add_argument(
         "--force",
@@ -147,9 +154,9 @@ def _add_replay(sub) -> None:
     p.add_argument("--video", metavar="FILE", help="also write a video (.mp4 or .gif)")
     p.add_argument(
         "--fps",
-        type=_positive_int,
+        type=argument_type(Int(1, MAX_FPS)),
         default=25,
-        help="video frames per simulated second (default 25)",
+        help=f"video frames per simulated second (default 25, at most {MAX_FPS})",
     )
     p.add_argument("--viewer", action="store_true", help="watch it in the MuJoCo viewer")
     p.add_argument(
@@ -194,9 +201,17 @@ def _command_in(argv: Sequence[str]) -> str | None:
     return next((word for word in argv if not word.startswith("-")), None)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose bad input is one line (what, and where help is; argparse prints
+    the usage first), exit 2; each subcommand's parser is one too."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     """The parser; ``argv`` tells which delegated subcommand, if any, needs its arguments."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="evolve",
         description="Tune HUNTER's gait with a genetic algorithm (DEAP) on the "
         "Gymnasium env, in parallel, resumably.",
@@ -214,11 +229,31 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM stops a command as Ctrl-C does (workers stopped; a run keeps its last checkpoint
+    and says how to continue), exit 130; in another thread than the main one (``main`` called
+    from a thread), where Python takes no signal handler, nothing changes."""
+
+    def handler(signum, frame):  # noqa: ARG001
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser(argv).parse_args(argv)
     try:
-        return int(args.handler(args))
+        with _sigterm_as_interrupt():
+            return int(args.handler(args))
     except ReaderGone:  # `evolve show RUN | head -1`: the Unix way, quietly
         return EXIT_READER_GONE
     except ConfigError as exc:

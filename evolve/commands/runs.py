@@ -13,17 +13,16 @@ import contextlib
 import errno
 import logging
 import os
-import signal
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from evolve.commands.plots import plot_fitness
-from evolve.commands.replay import fitness_matches, load_best, replay
+from evolve.commands.replay import fitness_matches, load_best, replay, video_problem
 from evolve.commands.summary import format_score, summary
 from evolve.config import bundled
 from evolve.config.envs import probe_env
 from evolve.config.errors import EXIT_INTERRUPTED, EXIT_OK, ConfigError
-from evolve.config.load import load_config, load_run_config
+from evolve.config.load import backend_fields, load_config, load_run_config
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
 from evolve.evaluation import backends
 from evolve.evaluation.fitness import EvalSpec
@@ -52,20 +51,6 @@ from evolve.records.atomicio import check_writable, first_missing, remove_empty_
 from evolve.records.provenance import differences, result_versions
 from evolve.records.streams import output
 from hunter_env.interface.display import viewer_unavailable
-
-
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM stops a run like Ctrl-C does (workers stopped, last checkpoint kept)."""
-
-    def handler(signum, frame):  # noqa: ARG001
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _interrupted(run_dir: Path) -> int:
@@ -147,22 +132,6 @@ def _what_is_saved(run_dir: Path) -> str:
 
 
 # -- the commands ----------------------------------------------------------------------------------
-def _backend_fields(args: argparse.Namespace) -> dict:
-    """--backend / --scheduler as config fields: a scheduler address implies the dask backend,
-    and --backend process drops a scheduler the config may name."""
-    backend, scheduler = args.backend, args.scheduler
-    if scheduler is not None:
-        if backend not in (None, "dask"):
-            raise ConfigError(
-                [f"--scheduler is an option of the dask backend, not of --backend {backend}"],
-                "command line",
-            )
-        backend = "dask"
-    elif backend == "process":
-        scheduler = "local"
-    return {"backend": backend, "scheduler": scheduler}
-
-
 def run_command(args: argparse.Namespace) -> int:
     config = load_config(
         bundled.config_path(args.config),
@@ -170,7 +139,7 @@ def run_command(args: argparse.Namespace) -> int:
         probe=True,
         seed=args.seed,
         workers=args.workers,
-        **_backend_fields(args),
+        **backend_fields(args.backend, args.scheduler),
     )
     spec = EvalSpec.from_config(config)  # the run's one spec: the workers' and the loop's
     # --out is checked and the directory made before any worker starts; what was made for the
@@ -194,7 +163,7 @@ def run_command(args: argparse.Namespace) -> int:
 def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
     """A new run in ``run_dir`` (made for it): lock it, start the backend, evolve, report."""
     started = False
-    with run_lock(run_dir, "run"), _sigterm_as_interrupt(), _writing_run(run_dir):
+    with run_lock(run_dir, "run"), _writing_run(run_dir):
         try:
             with backends.backend_for(config, spec) as engine:
                 started = True
@@ -224,7 +193,7 @@ def resume_command(args: argparse.Namespace) -> int:
 
 
 def _resume_locked(args: argparse.Namespace) -> int:
-    runtime = {"workers": args.workers, **_backend_fields(args)}
+    runtime = {"workers": args.workers, **backend_fields(args.backend, args.scheduler)}
     try:
         point = prepare_resume(args.run_dir, args.force, **runtime)
     except NoCheckpointYet as none_yet:  # killed before generation 1 ended: start it again
@@ -232,7 +201,7 @@ def _resume_locked(args: argparse.Namespace) -> int:
     _warn(point.run_dir, point.notes)  # checkpoints skipped, temporary files removed
     config = point.config
     spec = EvalSpec.from_config(config)
-    with _sigterm_as_interrupt(), _writing_run(point.run_dir):
+    with _writing_run(point.run_dir):
         try:
             if point.state.generation >= config.ga.generations:  # nothing left to evaluate
                 state = run.resume(point, spec)
@@ -267,7 +236,7 @@ def _start_again(none_yet: NoCheckpointYet) -> int:
         ],
     )
     spec = EvalSpec.from_config(config)
-    with _sigterm_as_interrupt(), _writing_run(run_dir):
+    with _writing_run(run_dir):
         try:
             with backends.backend_for(config, spec) as engine:
                 print_progress(f"evaluating on {engine.description}")
@@ -282,7 +251,10 @@ def replay_command(args: argparse.Namespace) -> int:
     # before MuJoCo loads (it reads MUJOCO_GL once): can a window be opened here?
     window = viewer_unavailable() if args.video or args.viewer else None
     if args.video and window is not None:
-        os.environ.setdefault("MUJOCO_GL", "egl")  # no usable display: headless rendering
+        if not os.environ.get("MUJOCO_GL", "").strip():  # unset or empty: MuJoCo's GLFW
+            os.environ["MUJOCO_GL"] = "egl"  # no usable display: headless rendering
+    if args.video and (problem := video_problem(Path(args.video))):
+        raise ConfigError([problem], "replay")
     best, folder = load_best(Path(args.path))
     if args.viewer and window is not None:
         raise ConfigError(

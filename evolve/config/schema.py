@@ -6,6 +6,7 @@ file is :mod:`evolve.config.load`.
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import re
@@ -37,6 +38,19 @@ RUNTIME_FIELDS = (
 #: the resolved config in a run directory (every setting explicit)
 RUN_CONFIG_FILE = "config.yaml"
 
+# -- the sizes a user can ask for, at most (the config, and the commands' options) -------------
+#: worker processes (of a run, evolve evaluate and evolve reproduce): past a few per core they
+#: only cost memory and start-up, and a cluster of 512 is beyond what evolve was tried on
+MAX_WORKERS = 512
+#: individuals per generation, and generations: the population is built before generation 1
+#: (a billion took minutes and gigabytes before any evaluation), and 10 000 x 10 000 episodes
+#: are years of a core's time
+MAX_POPULATION = MAX_GENERATIONS = 10_000
+#: a number of worker processes
+Workers = Int(1, MAX_WORKERS)
+#: a run's seed (a signed 64-bit integer's range, which every random stream derived from it takes)
+Seed = Int(0, 2**63 - 1)
+
 
 class EnvConfig(Model):
     """Which env, and the keyword arguments handed to ``gym.make`` untouched."""
@@ -65,9 +79,9 @@ class GAConfig(Model):
     """The genetic algorithm (DEAP). Defaults: the paper's Table I where it gives a value."""
 
     #: generations evaluated, the random initial population being generation 1 (Table I: 30)
-    generations: Int(1) = 30
+    generations: Int(1, MAX_GENERATIONS) = 30
     #: individuals per generation (Table I: 16)
-    population: Int(2) = 16
+    population: Int(2, MAX_POPULATION) = 16
     #: probability that a pair is mated by bounded SBX (Table I: 0.9)
     crossover_prob: Probability = 0.9
     #: probability that an offspring goes through mutation (DEAP's mutpb)
@@ -140,6 +154,16 @@ def _check_scheduler(value: Any) -> str | None:
     return value
 
 
+def scheduler_argument(text: str) -> str:
+    """argparse ``type=`` of ``--scheduler``: the address as given (``local`` too), if it is one
+    the config's ``scheduler`` takes (:func:`_check_scheduler`)."""
+    try:
+        _check_scheduler(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (got {text!r})") from None
+    return text
+
+
 class RunConfig(Model):
     """A whole run: what to evaluate, how to search, how to execute."""
 
@@ -160,8 +184,8 @@ class RunConfig(Model):
     ga: GAConfig = Field(default_factory=GAConfig)
     #: the scenarios each genome is scored on and their aggregation (default: one episode)
     evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
-    seed: Int(0, 2**63 - 1) = 0
-    workers: Int(1, 512) = 2
+    seed: Seed = 0
+    workers: Workers = 2
     backend: Annotated[str, BeforeValidator(_check_backend)] = "process"
     #: the dask backend's scheduler address (tcp://host:8786); None: a LocalCluster of
     #: ``workers`` processes on this machine

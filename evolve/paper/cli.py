@@ -31,16 +31,22 @@ from pathlib import Path
 
 from evolve.commands.tables import format_table
 from evolve.config.errors import ConfigError
+from evolve.config.schema import Workers
+from evolve.config.validation import argument_type
 from evolve.paper.jobs import Settings
 from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
 from evolve.paper.weights import describe
+from evolve.records.atomicio import check_writable
+from evolve.records.streams import output
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``evolve reproduce``."""
     parser.add_argument("--out", help="output directory (default reproduce/<timestamp>)")
     parser.add_argument("--quick", action="store_true", help="short versions, for CI")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument(
+        "--workers", type=argument_type(Workers), default=2, help="worker processes (default 2)"
+    )
     parser.add_argument("--yaw-run", help="reuse a finished run of configs/yaw.yaml")
     parser.add_argument("--impedance-run", help="reuse a finished run of configs/impedance.yaml")
     parser.add_argument("--robust-run", help="reuse a finished run of configs/robust.yaml")
@@ -59,8 +65,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the report; 0 on success (bad arguments raise ConfigError)."""
-    if args.workers < 1:
-        raise ConfigError([f"--workers must be >= 1, got {args.workers}"], "evolve reproduce")
     if args.only and (args.yaw_run or args.impedance_run or args.robust_run):
         raise ConfigError(
             ["--yaw-run, --impedance-run and --robust-run belong to the full report, not --only"],
@@ -69,20 +73,22 @@ def main(args: argparse.Namespace) -> int:
     if args.episodes and args.only != "weights":
         raise ConfigError(["--episodes needs --only weights"], "evolve reproduce")
     if args.episodes and not Path(args.episodes).is_file():
-        raise ConfigError([f"--episodes {args.episodes}: no such file"], "evolve reproduce")
+        what = "not a regular file" if Path(args.episodes).exists() else "no such file"
+        raise ConfigError([f"--episodes {args.episodes}: {what}"], "evolve reproduce")
     out = Path(args.out) if args.out else Path("reproduce") / time.strftime("%Y%m%d-%H%M%S")
     if out.exists() and any(out.iterdir()):
         raise ConfigError([f"--out {out}: exists and is not empty"], "evolve reproduce")
+    check_writable(out)  # before the studies: a read-only or full --out fails now
     settings = Settings(quick=args.quick, workers=args.workers)
     if args.only == "convergence":
         results = reproduce_convergence(out, settings)
-        print(
+        output(
             f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
             f"{results['meta']['wall_s'] / 60:.1f} min"
         )
         for course, verdict in results["convergence"]["verdicts"].items():
             state = "converged" if verdict["converged"] else "NOT converged"
-            print(
+            output(
                 f"  {course}: fewest reached {verdict['min_reached_share']:.0%}, yaw spread "
                 f"{verdict['yaw_spread_deg']:.1f} deg: {state}"
             )
@@ -90,19 +96,19 @@ def main(args: argparse.Namespace) -> int:
     if args.only == "weights":
         episodes = Path(args.episodes) if args.episodes else None
         results = reproduce_weights(out, settings, episodes)
-        print(
+        output(
             f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
             f"{results['meta']['wall_s'] / 60:.1f} min"
         )
         _print_weights(results["weights"])
         return 0
     results = reproduce(out, settings, args.yaw_run, args.impedance_run, args.robust_run)
-    print(
+    output(
         f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
         f"{results['meta']['wall_s'] / 60:.1f} min"
     )
     claims = [(claim["verdict"], claim["claim"]) for claim in results["claims"]]
-    print(format_table(None, claims, align="rl", indent="  "))
+    output(format_table(None, claims, align="rl", indent="  "))
     _print_weights(results["weights"])
     return 0
 
@@ -114,7 +120,7 @@ def _print_weights(study: dict) -> None:
     def rho(row: dict) -> str:
         return "-" if row["rho"] is None else f"{row['rho']:+.3f}"
 
-    print(
+    output(
         f"weights: chosen {describe(chosen)} (rho {rho(chosen)}; current defaults "
         f"{describe(today)}: rho {rho(today)})"
     )

@@ -29,6 +29,8 @@ PROFILES: dict[str, tuple[tuple[float, float], ...]] = {
     "slope1": ((1.5, 0.0), (1.5, 15.0), (2.0, 0.0)),
     "slope2": ((1.5, 0.0), (1.0, 15.0), (1.0, -5.0), (1.0, 10.0), (2.0, 0.0)),
 }
+#: the shortest segment (m): a box MuJoCo can build (5e-324 m fails inside MuJoCo)
+MIN_SEGMENT_M = 1e-3
 #: the longest segment (m)
 MAX_SEGMENT_M = 50.0
 
@@ -61,10 +63,10 @@ def _pair(i: int, seg, width: int = 2) -> tuple[float, ...]:
 
 def check_segment(i: int, length: float, angle: float) -> None:
     """ValueError naming segment ``i`` unless its length and angle are allowed."""
-    if not math.isfinite(length) or not 0.0 < length <= MAX_SEGMENT_M:
+    if not MIN_SEGMENT_M <= length <= MAX_SEGMENT_M:  # NaN too
         raise ValueError(
             f"course segment {i}: length {length!r} m is not allowed; a segment's length must "
-            f"be a finite number > 0 and at most {MAX_SEGMENT_M:g} m"
+            f"be a number in [{MIN_SEGMENT_M:g}, {MAX_SEGMENT_M:g}] m"
         )
     if not math.isfinite(angle) or abs(angle) > MAX_ANGLE_DEG:
         raise ValueError(

@@ -280,6 +280,20 @@ def test_replay_names_the_code_that_changed_since_the_run(smoke_run, tmp_path):
     )
 
 
+def test_replay_of_frames_that_cannot_be_rendered_exits_2_naming_their_size(smoke_run, tmp_path):
+    best = json.loads((smoke_run / "best.json").read_text())
+    best["env"]["kwargs"] = {**best["env"].get("kwargs", {}), "width": 100_000, "height": 100_000}
+    path = tmp_path / "best.json"
+    path.write_text(json.dumps(best))
+    proc = run_evolve("replay", path, "--video", tmp_path / "v.gif", "--max-episode-steps", "1")
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines()[-1].startswith(
+        f"  - --video {tmp_path / 'v.gif'}: HunterSlope-v1 cannot render its frames "
+        "(100000 x 100000 pixels) here: "
+    )
+    assert "Traceback" not in proc.stderr and not (tmp_path / "v.gif").exists()
+
+
 def test_replay_on_another_course_with_a_video(smoke_run, tmp_path):
     video = tmp_path / "best.mp4"
     proc = run_evolve(
@@ -349,6 +363,33 @@ def test_an_env_that_always_raises_exits_1(tmp_path):
     proc = run_evolve("run", path, "--out", tmp_path / "out")
     assert proc.returncode == 1
     assert "every evaluation failed, e.g. RuntimeError: injected fault" in proc.stderr
+
+
+def test_sigterm_stops_any_command_as_ctrl_c_does(smoke_run, tmp_path):
+    # every command, not only run and resume: here evaluate, in the middle of its episodes
+    argv = ["evaluate", str(smoke_run), "--courses", "50", "--out", str(tmp_path / "e")]
+    proc = subprocess.Popen(
+        evolve_command() + argv,
+        cwd=REPO,
+        env=subprocess_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while len(_children(proc.pid)) < 2:  # its workers are up: the episodes have begun
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    workers = _children(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, stderr = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert workers and not any(_alive(w) for w in workers)
+    assert not (tmp_path / "e" / "evaluate.json").exists()
 
 
 def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):

@@ -179,12 +179,15 @@ def test_valid_edges_are_accepted():
 @pytest.mark.parametrize(
     "segments, pattern",
     [
-        ([(1.0, 0.0), (0.0, 5.0)], r"segment 1: length 0\.0 m .*finite number > 0"),
-        ([(50.5, 0.0)], r"segment 0: length 50\.5 m .*at most 50 m"),
+        ([(1.0, 0.0), (0.0, 5.0)], r"segment 1: length 0\.0 m .*a number in \[0\.001, 50\] m"),
+        ([(50.5, 0.0)], r"segment 0: length 50\.5 m .*\[0\.001, 50\] m"),
+        ([(1e-4, 0.0)], r"segment 0: length 0\.0001 m .*\[0\.001, 50\] m"),
         ([(0.001, 0.0)] * 1001, r"at most 1000 segments"),
         ([(40.0, 0.0)] * 3, r"at most 100 m along x, this one runs 120\.0 m"),
         ([(-1.5, 0.0)], r"segment 0: length -1\.5 m .*> 0"),
         ([(1.0, 0.0), (1.0, 0.0), (math.nan, 0.0)], r"segment 2: length nan .*finite"),
+        ([(0.5, 0.0)] * 100_000, r"^a course has at most 1000 segments$"),
+        ((s for s in iter(lambda: (0.5, 0.0), None)), r"^a course has at most 1000 segments$"),
         ([(1.0, 40.5)], r"segment 0: angle 40\.5 deg .*within \+-40 deg"),
         ([(1.0, 0.0), (1.0, -41.0)], r"segment 1: angle -41\.0 deg .*within \+-40 deg"),
         ([(1.0, math.inf)], r"segment 0: angle inf"),
@@ -195,6 +198,8 @@ def test_valid_edges_are_accepted():
         ([("a", "b")], r"segment 0: .* is not a pair"),
         ([None], r"segment 0: None is not a pair"),
         ("slope1", r"must be a list of \(length_m, angle_deg\)"),
+        (None, r"must be a list of \(length_m, angle_deg\), got None"),
+        (123, r"must be a list of \(length_m, angle_deg\), got 123"),
     ],
 )
 def test_bad_segments_raise_value_error_naming_segment_and_rule(segments, pattern):
