@@ -143,6 +143,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="episode length in env steps (default: the course's registered limit)",
     )
+    add_policy_arguments(p)
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--out", metavar="DIR", help=f"output directory (default: RUN_DIR/{OUT_DIR}/)")
+
+
+def add_policy_arguments(p: argparse.ArgumentParser) -> None:
+    """``--policy``, ``--trust-policy``, ``--policy-algorithm`` and ``--policy-env``
+    (:func:`command_line_policies` reads them): evaluate's and the frontier's."""
     p.add_argument(
         "--policy",
         metavar="ZIP",
@@ -165,8 +173,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="JSON",
         help='env arguments for the policy, e.g. \'{"observation_mode": "cycle"}\'',
     )
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--out", metavar="DIR", help=f"output directory (default: RUN_DIR/{OUT_DIR}/)")
 
 
 # -- inputs ----------------------------------------------------------------------------------------
@@ -220,6 +226,15 @@ def reset_options(best: Mapping[str, Any], names: Sequence[str]) -> dict[str, di
     others."""
     gait = fitness.recorded_gait(best)
     return {n: ({"gait": gait} if n == "best" and gait is not None else None) for n in names}
+
+
+def env_info_of(best: Mapping[str, Any]):
+    """The registered env of a best.json (its action names, its step limit): a ConfigError
+    naming the file if its env id is not registered."""
+    try:
+        return env_info(best["env_id"])
+    except EnvLookupError as exc:
+        raise ConfigError([f"{best['file']}: {exc}"], "evaluate") from None
 
 
 def _run_settings(best: Mapping[str, Any], args: argparse.Namespace) -> tuple[str, int, dict]:
@@ -389,10 +404,7 @@ def evaluate_gaits(
 ) -> dict:
     """Everything evaluate.json holds; ``only``: just these of :func:`gaits`' gaits (default:
     all three); ``policies``: name -> policy, each run on the same scenarios (a row each)."""
-    try:
-        info = env_info(best["env_id"])
-    except EnvLookupError as exc:
-        raise ConfigError([f"{best['file']}: {exc}"], "evaluate") from None
+    info = env_info_of(best)
     courses = list(args.course or DEFAULT_COURSES)
     given = Counter(courses)
     if max(given.values()) > 1:  # each would run every episode again (and hold them all)
