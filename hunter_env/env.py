@@ -18,7 +18,7 @@ from gymnasium import spaces
 
 from hunter_env import _validate as check
 from hunter_env import loop
-from hunter_env.control.gait import GaitParams
+from hunter_env.control.gait import ControlSwitches, GaitParams
 from hunter_env.interface.actions import (
     action_space,
     clip_action,
@@ -50,6 +50,8 @@ from hunter_env.interface.reset_options import episode_gait
 from hunter_env.interface.rewards import RewardParams, progress_terms, total_reward
 from hunter_env.names import (
     ACTION_CONTRACT,
+    BALANCE_OPTION_NAMES,
+    FINISH_KEY,
     GAIT_OPTION_CONTRACT,
     MEASURED_KEYS,
     REWARD_TERMS,
@@ -58,11 +60,12 @@ from hunter_env.names import (
     ActionContract,
 )
 from hunter_env.sim.simulation import DEFAULT_CONTROL_DT, HunterSim, SimConfig
-from hunter_env.task.score import ScoreParams
+from hunter_env.task.score import ScoreParams, finish_score
 from hunter_env.task.trot import FELL, LEFT_COURSE, REACHED_END, UNSTABLE, TrotTask
 from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams
 
 _CONTACT, _SCORE, _REWARD = ContactParams(), ScoreParams(), RewardParams()
+_SWITCHES = ControlSwitches()
 
 
 class HunterEnv(gym.Env, PicklesByArguments):
@@ -197,6 +200,8 @@ class HunterEnv(gym.Env, PicklesByArguments):
     "monotone"; ``names.SCORE_KEYS``); the measured ``max_pitch_deg``, ``max_roll_deg``,
     ``max_yaw_deg``, ``min_velocity_m_s``, ``max_velocity_m_s`` (0.0 before the first cycle
     average; ``names.MEASURED_KEYS``); ``distance_m`` (along the course surface since reset),
+    ``S_finish`` (beyond the paper, a fitness that ranks finishing first: 100 x the share of the
+    distance to the goal covered, plus 10 000 + S_t once the end is reached; 0 at reset),
     ``stage`` (name from ``STAGES``), ``sim_unstable``, ``is_success``, ``fell``, ``left_course``,
     ``stalled`` (bools, Episode End); ``gait`` (the Reset options as used, all three, plain
     floats); ``pushes``: the pushes applied so far this episode, each ``{"time_s", "duration_s",
@@ -252,6 +257,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
     | ``position_control``     | True      | centre-point movement, Eq (6)-(9)                   |
     | ``variable_impedance``   | True      | yaw/roll-dependent stiffness, Eq (10)               |
     | ``slope_recognition``    | True      | slope recognition from pitch, Fig 7                 |
+    | ``lateral_balance``      | False     | lateral balance, beyond the paper (The world)       |
     | ``friction``             | 0.6       | foot-ground friction coefficient                    |
     | ``physics_dt``           | 0.002     | MuJoCo timestep (s)                                 |
     | ``control_dt``           | 0.004     | controller period (s); a multiple of physics_dt     |
@@ -322,6 +328,12 @@ class HunterEnv(gym.Env, PicklesByArguments):
     compiled episode loop (``hunter_env/interface/pushes.py``); the same seed gives the same
     pushes, bit for bit.
 
+    ``lateral_balance=True`` (beyond the paper; off by default: the paper's controller, bit for
+    bit) adds the y direction to the controller: each swing foot placed sideways from the
+    trunk's lateral velocity through the abduction joints, and the legs' lengths levelling the
+    trunk across a slope (``hunter_env/control/balance.py``; docs/balance.md measures it). Its
+    gains are gait options (Reset options).
+
     A randomized reset (DR, or a course or push with a range or an open seed) rebuilds the
     MuJoCo model whenever its draw differs from the model's: edits made by hand to
     ``env.unwrapped.sim.model`` (say its gravity) are lost then, and survive only resets that
@@ -340,6 +352,13 @@ class HunterEnv(gym.Env, PicklesByArguments):
       control periods, and a tuner's continuous gene need not know control_dt).
     - ``beta``: foot-height compensation gain (Eq 7-8), default 10, 1-30.
     - ``gamma``: the downhill legs' centre-shift gain (Eq 9), default 4, 1-10.
+    - the lateral balance's gains (beyond the paper; they act where ``lateral_balance`` is on,
+      and a reset refuses them where it is off): ``balance_velocity_gain_s``: the swing foot's
+      lateral offset per m/s of lateral velocity, default 0.25, 0-0.5 s;
+      ``balance_roll_gain_m_per_rad``: per rad of roll, default 0, 0-1 m/rad;
+      ``balance_roll_rate_gain_m_s_per_rad``: per rad/s of roll rate, default 0, 0-0.1 m s/rad;
+      ``balance_tilt_gain_m_per_rad``: per rad of cross-slope, default 0, 0-1 m/rad;
+      ``level_roll_gain_m_per_rad``: the legs' shortening per rad of roll, default 0.3, 0-0.4 m/rad.
 
     An unknown key, options that are no mapping, a value not finite or out of bounds: ValueError
     naming the key and what is allowed, before the seed is used. The episode's gait:
@@ -398,6 +417,7 @@ class HunterEnv(gym.Env, PicklesByArguments):
         position_control: bool = True,
         variable_impedance: bool = True,
         slope_recognition: bool = True,
+        lateral_balance: bool = _SWITCHES.lateral_balance,
         friction: float = _CONTACT.friction,
         physics_dt: float = DEFAULT_TIMESTEP,
         control_dt: float = DEFAULT_CONTROL_DT,
@@ -476,7 +496,10 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self._control_steps = self._args.control_steps(gait.period_s)
         self._step_s = step_s = self._control_steps * float(self._args.config.control_dt)
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / step_s}
-        self._gait_info = {name: float(getattr(gait, name)) for name in GAIT_OPTION_CONTRACT.names}
+        names = GAIT_OPTION_CONTRACT.names
+        if not self._args.config.switches.lateral_balance:  # the gains that act, as used
+            names = [n for n in names if n not in BALANCE_OPTION_NAMES]
+        self._gait_info = {name: float(getattr(gait, name)) for name in names}
 
     def _build(self, config: SimConfig) -> None:
         """A new simulation of ``config``, the task listening to it."""
@@ -545,6 +568,11 @@ class HunterEnv(gym.Env, PicklesByArguments):
         return {
             **self._score_info,
             "distance_m": self._distance,
+            FINISH_KEY: finish_score(
+                event == REACHED_END,
+                self.task.progress(self._distance),
+                self._score_info.get("S_t", 0.0),
+            ),
             "stage": self._stage,
             "sim_unstable": event == UNSTABLE,
             "is_success": event == REACHED_END,
@@ -590,7 +618,9 @@ class HunterEnv(gym.Env, PicklesByArguments):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         # checked before the seed is used
-        gait = episode_gait(self._args.gait, options, float(self._args.config.control_dt))
+        config = self._args.config
+        balance = config.switches.lateral_balance
+        gait = episode_gait(self._args.gait, options, float(config.control_dt), balance)
         super().reset(seed=seed)
         self._set_gait(gait)
         config = self._args.draw_config(self.np_random)

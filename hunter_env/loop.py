@@ -60,9 +60,12 @@ def run_episode_steps(n, mj_step, physics, t_s, sim, task, tracker, summary):
     diverged state, and data.time with it, which the loop cannot see)."""
     c, r, qpos = sim.controller, sim.readout, sim.qpos
     readout = r.out
-    force = readout[3:]
+    force = readout[3:7]
     for i in range(n):
-        control_step(c.prm, c.state, c.report, readout[0], readout[1], readout[2], force, sim.ctrl)
+        control_step(
+            c.prm, c.state, c.report, readout[0], readout[1], readout[2], force, sim.ctrl,
+            readout[7], readout[8],
+        )  # fmt: skip
         apply_pushes(sim.pushes)
         for _ in range(physics.nsub):
             mj_step(physics.model, physics.data)

@@ -65,8 +65,17 @@ ACTION_CONTRACT = ActionContract(
 )
 
 # -- gait options (episode-level, ``reset(options={"gait": {...}})``) ------------------------------
-#: the GaitParams fields a reset may set for its episode, in order
-GAIT_OPTION_NAMES = ("period_s", "beta", "gamma")
+#: the GaitParams fields a reset may set for its episode, in order: the period and Eq (7)-(9)'s
+#: gains, then the lateral balance's gains (used where ``lateral_balance`` is on)
+#: the lateral balance's gains, options only where ``lateral_balance`` is on
+BALANCE_OPTION_NAMES = (
+    "balance_velocity_gain_s",
+    "balance_roll_gain_m_per_rad",
+    "balance_roll_rate_gain_m_s_per_rad",
+    "balance_tilt_gain_m_per_rad",
+    "level_roll_gain_m_per_rad",
+)
+GAIT_OPTION_NAMES = ("period_s", "beta", "gamma", *BALANCE_OPTION_NAMES)
 #: their bounds, chosen so that the controller stays well-posed over the whole box:
 #:
 #: - period_s, 0.5-1.0 s: 1.0 s is the paper's own period (Sec III.E), the slowest it ran; at
@@ -81,8 +90,12 @@ GAIT_OPTION_NAMES = ("period_s", "beta", "gamma")
 #:   downhill legs' shift p / gamma no larger than the bend p, so their ellipse (shift + l_f / 2
 #:   <= 0.18 m on the 15 deg slope) stays inside the leg's forward reach at the nominal height,
 #:   0.26 m (gamma 0.5 would need 0.32 m); at 10 the shift is under 14 mm, i.e. off.
-GAIT_OPTION_LOW = (0.5, 1.0, 1.0)
-GAIT_OPTION_HIGH = (1.0, 30.0, 10.0)
+#: - the lateral balance's gains (hunter_env/control/balance.py), each from 0 (that term off) to
+#:   where its offset alone reaches the 8 cm limit or the legs' shortening 4 cm at a 0.1 rad
+#:   (5.7 deg) lean, 0.4 m/s of lateral velocity or 1 rad/s of roll rate: velocity 0-0.5 s, roll
+#:   0-1 m/rad, roll rate 0-0.1 m s/rad, cross-slope 0-1 m/rad, levelling 0-0.4 m/rad.
+GAIT_OPTION_LOW = (0.5, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+GAIT_OPTION_HIGH = (1.0, 30.0, 10.0, 0.5, 1.0, 0.1, 1.0, 0.4)
 #: the gait options' contract (``HunterEnv.gait_option_contract()``): names and bounds
 GAIT_OPTION_CONTRACT = ActionContract(GAIT_OPTION_NAMES, GAIT_OPTION_LOW, GAIT_OPTION_HIGH)
 
@@ -165,10 +178,15 @@ MEASURED_KEYS = (
 )
 #: how an env step ended, the bools of the env's ``info`` (HunterEnv's Episode End)
 OUTCOME_KEYS = ("sim_unstable", "is_success", "fell", "left_course", "stalled")
+#: the fitness beyond the paper that ranks finishing first (hunter_env/task/score.py
+#: finish_score), in the env's ``info`` at every reset and step
+FINISH_KEY = "S_finish"
 #: the env's ``info`` keys besides the score's, at every reset and step (HunterEnv's Info)
-EPISODE_INFO_KEYS = ("distance_m", "stage", *OUTCOME_KEYS, "gait", "pushes")
+EPISODE_INFO_KEYS = ("distance_m", FINISH_KEY, "stage", *OUTCOME_KEYS, "gait", "pushes")
 #: the terms of Eq (4): the total and its three parts
 FITNESS_KEYS = ("S_t", "S_theta", "S_vmin", "S_vmax")
-#: no episode scores below this on any of FITNESS_KEYS: every term of Eq (4) is >= 0
+#: what a run's ``fitness`` may name: the terms of Eq (4), or S_finish (beyond the paper)
+FITNESS_CHOICES = (*FITNESS_KEYS, FINISH_KEY)
+#: no episode scores below this on any of FITNESS_CHOICES: every term of Eq (4) is >= 0
 #: (hunter_env/task/score.py), so a failure's fitness must be below it
 FITNESS_FLOOR = 0.0

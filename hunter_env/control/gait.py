@@ -80,6 +80,18 @@ class GaitParams:
     #: stance load m g / 2 (both through Eq (5)); "force", the measured foot force itself, as
     #: Fig 8 draws it (docs/paper.md "Admittance and the expected stance load (Eq 5)")
     admittance_input: str = "deviation"
+    #: the lateral balance's gains (beyond the paper, ``ControlSwitches.lateral_balance``;
+    #: control/balance.py): the swing foot's lateral offset per m/s of lateral velocity (s), per
+    #: rad of roll (m/rad), per rad/s of roll rate (m s/rad), per rad of cross-slope (m/rad), and
+    #: its limit (m); the roll levelling's leg shortening per rad of roll (m/rad). The defaults
+    #: are docs/balance.md's measured choice: the velocity and levelling terms; the roll, roll
+    #: rate and cross-slope terms measured no help (or harm) and are off
+    balance_velocity_gain_s: float = 0.25
+    balance_roll_gain_m_per_rad: float = 0.0
+    balance_roll_rate_gain_m_s_per_rad: float = 0.0
+    balance_tilt_gain_m_per_rad: float = 0.0
+    level_roll_gain_m_per_rad: float = 0.3
+    balance_limit_m: float = 0.08
 
     def __post_init__(self) -> None:
         positive = (
@@ -98,6 +110,12 @@ class GaitParams:
             "start_ramp_s",
             "load_blend",
             "stance_depth",
+            "balance_velocity_gain_s",
+            "balance_roll_gain_m_per_rad",
+            "balance_roll_rate_gain_m_s_per_rad",
+            "balance_tilt_gain_m_per_rad",
+            "level_roll_gain_m_per_rad",
+            "balance_limit_m",
         )
         for name in positive + nonneg:
             check.number("gait parameter", name, getattr(self, name), strict=name in positive)
@@ -132,6 +150,8 @@ class ControlSwitches:
     position_control: bool = True
     variable_impedance: bool = True
     slope_recognition: bool = True
+    #: the lateral balance, beyond the paper (control/balance.py); off: the paper's controller
+    lateral_balance: bool = False
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -353,17 +373,22 @@ class TrotController:
         yaw: float,
         foot_force_z,
         out: np.ndarray | None = None,
+        roll_rate: float = 0.0,
+        lateral_velocity: float = 0.0,
     ):
         """One control step; the 12 joint targets (FL, FR, HL, HR x abduction, hip, knee).
 
         Angles in rad (floats); ``foot_force_z``: the four feet's contact force along the trunk z
-        axis (N; a float64 array is used as it is). Returns a list of 12 floats, or, with
-        ``out`` (a float64 array of 12, e.g. MuJoCo's ``data.ctrl``), writes them there and
-        returns ``out``.
+        axis (N; a float64 array is used as it is); ``roll_rate`` (rad/s) and
+        ``lateral_velocity`` (m/s, body frame): the lateral balance's inputs. Returns a list of
+        12 floats, or, with ``out`` (a float64 array of 12, e.g. MuJoCo's ``data.ctrl``), writes
+        them there and returns ``out``.
         """
         prm, state, report = self.compiled_arrays(dt_s)
         if type(foot_force_z) is not np.ndarray:
             foot_force_z = np.asarray(foot_force_z, dtype=np.float64)
         q = self._q if out is None else out
-        kn.control_step(prm, state, report, roll, pitch, yaw, foot_force_z, q)
+        kn.control_step(
+            prm, state, report, roll, pitch, yaw, foot_force_z, q, roll_rate, lateral_velocity
+        )
         return q.tolist() if out is None else out

@@ -20,6 +20,7 @@ from numba import types
 from hunter_env.compiled import fastmath as fm
 from hunter_env.compiled.jit import jit, jit_disabled
 from hunter_env.compiled.layout import Layout
+from hunter_env.control import balance
 from hunter_env.control import impedance as imp
 from hunter_env.control import kinematics as kin
 from hunter_env.control import slope as sl
@@ -53,12 +54,25 @@ P_BLEND_RAD = PARAMS.slot("load_blend_rad")
 P_HALF_WEIGHT = PARAMS.slot("half_weight_n")
 P_STANCE_DEPTH = PARAMS.slot("stance_depth")
 P_ROTATE_PITCH = PARAMS.slot("rotate_by_pitch")
+# the lateral balance's gains (beyond the paper: control/balance.py)
+P_BAL_KV = PARAMS.slot("balance_velocity_gain_s")
+P_BAL_KR = PARAMS.slot("balance_roll_gain_m_per_rad")
+P_BAL_KW = PARAMS.slot("balance_roll_rate_gain_m_s_per_rad")
+P_BAL_KG = PARAMS.slot("balance_tilt_gain_m_per_rad")
+P_BAL_KZ = PARAMS.slot("level_roll_gain_m_per_rad")
+P_BAL_LIMIT = PARAMS.slot("balance_limit_m")
 # fixed for a controller's life (pack_fixed): the switches, the recognizer, the variable
 # impedance and the leg geometry
 P_IMPEDANCE = PARAMS.slot("impedance")
 P_POSITION = PARAMS.slot("position_control")
 P_VARIABLE = PARAMS.slot("variable_impedance")
 P_RECOGNITION = PARAMS.slot("slope_recognition")
+P_BALANCE = PARAMS.slot("lateral_balance")
+#: the lateral balance's filters: the lags of the lateral velocity and of the cross-slope
+P_VY_LAG = PARAMS.slot("velocity_lag")
+P_TILT_LAG = PARAMS.slot("tilt_lag")
+P_VY_TAU = PARAMS.slot("velocity_filter_s")
+P_TILT_TAU = PARAMS.slot("tilt_filter_s")
 P_TAN_NOMINAL = PARAMS.slot("tan_nominal_slope")
 P_REF_PITCH = PARAMS.slot("reference_pitch_rad")
 P_DEADBAND = PARAMS.slot("refine_deadband_rad")
@@ -95,6 +109,13 @@ S_ADMITTANCE = STATE.block("admittance", 16)
 S_CENTER_X = STATE.block("center_x_m", 4)
 S_CENTER_Z = STATE.block("center_z_m", 4)
 S_LOAD = STATE.block("expected_load_n", 4)
+#: the lateral balance: the lateral velocity low-passed (m/s), the cross-slope estimate (rad),
+#: each foot's lateral offset now and at its lift-off (m), whether it was in swing
+S_VY = STATE.slot("lateral_velocity_m_s")
+S_TILT = STATE.slot("tilt_rad")
+S_DY = STATE.block("foot_dy_m", 4)
+S_DY_LIFT = STATE.block("foot_dy_lift_m", 4)
+S_SWUNG = STATE.block("in_swing", 4)
 N_STATE = STATE.size
 
 # -- report: ControllerState's values after a step ------------------------------------------------
@@ -114,6 +135,10 @@ R_FEET_X = REPORT.block("foot_x_m", 4)
 R_FEET_Y = REPORT.block("foot_y_m", 4)
 R_FEET_Z = REPORT.block("foot_z_m", 4)
 R_FORCE = REPORT.block("force_n", 4)
+#: the lateral balance: each leg's shortening for the roll levelling (m), the cross-slope
+#: estimate (rad)
+R_LEVEL_DZ = REPORT.block("level_dz_m", 4)
+R_TILT = REPORT.slot("tilt_rad")
 N_REPORT = REPORT.size
 
 
@@ -158,6 +183,12 @@ def pack_gait(out, params, robot_mass_kg: float) -> None:
     out[P_HALF_WEIGHT] = 0.5 * robot_mass_kg * GRAVITY if deviation else 0.0
     out[P_STANCE_DEPTH] = params.stance_depth
     out[P_ROTATE_PITCH] = params.rotation == "pitch"
+    out[P_BAL_KV] = params.balance_velocity_gain_s
+    out[P_BAL_KR] = params.balance_roll_gain_m_per_rad
+    out[P_BAL_KW] = params.balance_roll_rate_gain_m_s_per_rad
+    out[P_BAL_KG] = params.balance_tilt_gain_m_per_rad
+    out[P_BAL_KZ] = params.level_roll_gain_m_per_rad
+    out[P_BAL_LIMIT] = params.balance_limit_m
 
 
 def pack_fixed(out, switches, geometry, variable, recognizer, phase) -> None:
@@ -168,6 +199,9 @@ def pack_fixed(out, switches, geometry, variable, recognizer, phase) -> None:
         P_POSITION: switches.position_control,
         P_VARIABLE: switches.variable_impedance,
         P_RECOGNITION: switches.slope_recognition,
+        P_BALANCE: switches.lateral_balance,
+        P_VY_TAU: balance.VELOCITY_FILTER_S,
+        P_TILT_TAU: balance.TILT_FILTER_S,
         P_TAN_NOMINAL: math.tan(NOMINAL_SLOPE_RAD),
         P_REF_PITCH: recognizer.reference_pitch_rad,
         P_DEADBAND: recognizer.refine_deadband_rad,
@@ -198,6 +232,8 @@ def pack_period(out, dt_s: float, recognizer) -> None:
     """Write the control period and what is derived from it into ``out``."""
     out[P_DT] = dt_s
     out[P_LOW_PASS] = sl.low_pass_coefficient(dt_s, recognizer.filter_time_constant_s)
+    out[P_VY_LAG] = balance.lag_coefficient(dt_s, out[P_VY_TAU])
+    out[P_TILT_LAG] = balance.lag_coefficient(dt_s, out[P_TILT_TAU])
 
 
 # -- the controller's pieces (Sec III) -------------------------------------------------------------
@@ -282,6 +318,50 @@ def move_center(prm, state, t, pitch, cx, cz):
 
 
 @jit(inline=True)
+def balance_feet(prm, state, report, t, roll, roll_rate, vy):
+    """Part 3a, beyond the paper (control/balance.py): the lateral foot placement of each swing
+    foot (blended in over the swing, held through the stance) into the state, the roll
+    levelling's leg shortenings and the cross-slope estimate into the report; both ramped in
+    with the start-up. Nothing where the balance is switched off (the report's entries 0)."""
+    if prm[P_BALANCE] == 0.0:
+        report[R_TILT] = 0.0
+        for i in range(4):
+            report[R_LEVEL_DZ + i] = 0.0
+        return
+    ramp = min(1.0, t / prm[P_RAMP]) if prm[P_RAMP] > 0 else 1.0
+    vy_f = balance.low_pass(state[S_VY], vy, prm[P_VY_LAG])
+    state[S_VY] = vy_f
+    # the lateral posture the legs commanded at the last step, left feet against right
+    left = 0.5 * (report[R_LEVEL_DZ] + report[R_LEVEL_DZ + 2])
+    right = 0.5 * (report[R_LEVEL_DZ + 1] + report[R_LEVEL_DZ + 3])
+    width = prm[P_FOOT_Y] - prm[P_FOOT_Y + 1]
+    tilt = balance.tilt_update(
+        state[S_TILT], roll, math.atan2(left - right, width), prm[P_TILT_LAG]
+    )
+    state[S_TILT] = tilt
+    report[R_TILT] = tilt
+    cmd = ramp * balance.placement(
+        vy_f, roll, roll_rate, tilt, prm[P_BAL_KV], prm[P_BAL_KR], prm[P_BAL_KW],
+        prm[P_BAL_KG], prm[P_BAL_LIMIT],
+    )  # fmt: skip
+    base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
+    for i in range(4):
+        s = balance.swing_share(base + prm[P_PHASE + i])
+        if s > 0.0:
+            if state[S_SWUNG + i] == 0.0:  # lift-off: blend from where the foot stood
+                state[S_DY_LIFT + i] = state[S_DY + i]
+            lift = state[S_DY_LIFT + i]
+            state[S_DY + i] = lift + balance.swing_blend(s) * (cmd - lift)
+            state[S_SWUNG + i] = 1.0
+        else:
+            state[S_SWUNG + i] = 0.0
+        side = prm[P_SIDE + i]
+        report[R_LEVEL_DZ + i] = ramp * balance.level_offset(
+            side, side * prm[P_FOOT_Y + i], tilt, roll, prm[P_BAL_KZ]
+        )
+
+
+@jit(inline=True)
 def place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads):
     """Part 3, per leg: the ellipse (Eq 1-2) with the heights of Eq (7)-(8), rotated (Eq 3),
     about its centre; the yaw control's thrust (Sec III.C) lengthens one side's stride. The
@@ -306,6 +386,8 @@ def place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads):
         ex, ez = tr.rotate_trajectory(tr.ellipse_x(theta, stride_i), ez, rot)
         report[R_FEET_X + i] = cx[i] + ex
         report[R_FEET_Z + i] = cz[i] + ez
+        if prm[P_BALANCE] != 0.0:  # the roll levelling shortens the leg
+            report[R_FEET_Z + i] += report[R_LEVEL_DZ + i]
         loads[i] = expected_load(theta, prm[P_BLEND_RAD], prm[P_HALF_WEIGHT])
         report[R_SWING + i] = tr.in_swing(theta)
 
@@ -347,13 +429,15 @@ def comply(prm, state, report, roll, yaw, force, loads):
 
 
 @jit(inline=True)
-def solve_joints(prm, report, q):
+def solve_joints(prm, state, report, q):
     """Part 5: the 12 joint targets of the desired foot points (analytic inverse kinematics)
-    into ``q``."""
+    into ``q``; with the lateral balance, each foot moved sideways by its offset."""
     thigh, shank, abduction = prm[P_THIGH], prm[P_SHANK], prm[P_ABDUCTION]
     for i in range(4):
         px = report[R_FEET_X + i] - prm[P_HIP_X + i]
         py, pz = prm[P_FOOT_Y_HIP + i], report[R_FEET_Z + i]
+        if prm[P_BALANCE] != 0.0:
+            py += state[S_DY + i]
         q[3 * i], q[3 * i + 1], q[3 * i + 2] = kin.joints_for_foot(
             px, py, pz, prm[P_SIDE + i], thigh, shank, abduction
         )
@@ -377,29 +461,36 @@ def write_report(prm, state, report, target, posture, rot, p_now, level, force):
     report[R_LEVEL] = level
     for i in range(4):
         report[R_FEET_Y + i] = prm[P_FOOT_Y + i]
+        if prm[P_BALANCE] != 0.0:
+            report[R_FEET_Y + i] += state[S_DY + i]
         report[R_FORCE + i] = force[i]
     report[R_PHASE] = tr.gait_phase(state[S_TIME], prm[P_PERIOD], 0.0)
 
 
 @jit
-def control_step(prm, state, report, roll, pitch, yaw, force, q):
+def control_step(prm, state, report, roll, pitch, yaw, force, q, roll_rate, vy):
     """One control step (``gait.py``'s docstring, parts 1-5): the 12 joint targets into ``q``;
     ``state`` advanced by prm[P_DT]; ``report`` rewritten. Angles in rad, ``force``: the four
-    foot forces along the trunk z axis (N)."""
+    foot forces along the trunk z axis (N); ``roll_rate`` (rad/s) and ``vy`` (the trunk's
+    lateral velocity, body frame, m/s): the lateral balance's inputs."""
     t = state[S_TIME]
     cx = state[S_CENTER_X : S_CENTER_X + 4]
     cz = state[S_CENTER_Z : S_CENTER_Z + 4]
     loads = state[S_LOAD : S_LOAD + 4]
     p_now, posture, target, rot = move_center(prm, state, t, pitch, cx, cz)
+    balance_feet(prm, state, report, t, roll, roll_rate, vy)
     place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads)
     level = comply(prm, state, report, roll, yaw, force, loads)
-    solve_joints(prm, report, q)
+    solve_joints(prm, state, report, q)
     state[S_TIME] = t + prm[P_DT]
     write_report(prm, state, report, target, posture, rot, p_now, level, force)
 
 
 #: the argument types :meth:`TrotController.step` passes: float64 arrays and float angles
-STEP_SIGNATURE = (types.float64[::1],) * 3 + (types.float64,) * 3 + (types.float64[::1],) * 2
+STEP_SIGNATURE = (
+    (types.float64[::1],) * 3 + (types.float64,) * 3 + (types.float64[::1],) * 2
+    + (types.float64,) * 2
+)  # fmt: skip
 
 
 def compile_step() -> None:

@@ -10,7 +10,12 @@ from typing import Any
 from hunter_env import _validate as check
 from hunter_env import clock
 from hunter_env.control.gait import GaitParams
-from hunter_env.names import GAIT_OPTION_HIGH, GAIT_OPTION_LOW, GAIT_OPTION_NAMES
+from hunter_env.names import (
+    BALANCE_OPTION_NAMES,
+    GAIT_OPTION_HIGH,
+    GAIT_OPTION_LOW,
+    GAIT_OPTION_NAMES,
+)
 
 OPTION = "HunterEnv reset option"
 #: the keys ``reset(options=...)`` reads
@@ -30,12 +35,15 @@ _GAIT_OPTIONS = tuple(zip(GAIT_OPTION_NAMES, GAIT_OPTION_LOW, GAIT_OPTION_HIGH, 
 _ALLOWED = "the gait options are " + ", ".join(f"{n} {_bounds(n, *b)}" for n, *b in _GAIT_OPTIONS)
 
 
-def episode_gait(base: GaitParams, options: Any, control_dt: float) -> GaitParams:
+def episode_gait(
+    base: GaitParams, options: Any, control_dt: float, balance: bool = False
+) -> GaitParams:
     """The episode's base gait from ``reset``'s ``options``: ``base`` for
     None or without a "gait" key, else with the GaitParams fields of ``options["gait"]`` set
     (:data:`~hunter_env.names.GAIT_OPTION_NAMES`, each a finite number within its bounds;
-    the period then rounded by :func:`hunter_env.clock.whole_period`). ValueError naming the
-    key and what is allowed otherwise."""
+    the period then rounded by :func:`hunter_env.clock.whole_period`; the lateral balance's
+    gains only with ``balance``, the env's ``lateral_balance``, on). ValueError naming the key
+    and what is allowed otherwise."""
     if options is None:
         return base
     if not isinstance(options, Mapping):
@@ -60,6 +68,12 @@ def episode_gait(base: GaitParams, options: Any, control_dt: float) -> GaitParam
     unknown = sorted(map(repr, set(gait) - set(GAIT_OPTION_NAMES)))
     if unknown:
         raise ValueError(f"{OPTION} gait: unknown key(s) {', '.join(unknown)}; {_ALLOWED}")
+    idle = [name for name in BALANCE_OPTION_NAMES if name in gait] if not balance else []
+    if idle:
+        raise ValueError(
+            f"{OPTION} gait.{idle[0]}: a gain of the lateral balance, which this env runs "
+            "without; make it with lateral_balance=True"
+        )
     values = {}
     for name, low, high in _GAIT_OPTIONS:
         if name in gait:

@@ -46,23 +46,34 @@ def forces_along(cfrc_ext, feet, xmat, body, axis, out):
         out[i] = f[3] * r[axis] + f[4] * r[axis + 3] + f[5] * r[axis + 6]
 
 
+#: the read-out's layout (:func:`trunk_readout`): roll, pitch, yaw (rad), the four foot forces
+#: along trunk z (N), the roll rate (rad/s, the gyro's x) and the lateral velocity (m/s, the
+#: velocimeter's y, body frame)
+READOUT_SIZE = 9
+FORCES = slice(3, 7)
+R_ROLL_RATE, R_VY = 7, 8
+
+
 @jit
-def trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, out):
-    """What the controller reads after a control step, into ``out``: roll, pitch, yaw (rad; yaw
-    relative to ``yaw0`` wrapped to +-pi) from the IMU quaternion ``quat``, then the feet's
-    contact forces along the trunk z axis (N, :func:`forces_along`)."""
+def trunk_readout(quat, yaw0, cfrc_ext, feet, xmat, trunk, gyro, vel, out):
+    """What the controller reads after a control step, into ``out`` (:data:`READOUT_SIZE`):
+    roll, pitch, yaw (rad; yaw relative to ``yaw0`` wrapped to +-pi) from the IMU quaternion
+    ``quat``, the feet's contact forces along the trunk z axis (N, :func:`forces_along`), the
+    roll rate from the gyro ``gyro`` and the lateral velocity from the velocimeter ``vel``."""
     roll, pitch, yaw = quat_to_rpy(quat[0], quat[1], quat[2], quat[3])
     out[0] = roll
     out[1] = pitch
     out[2] = (yaw - yaw0 + math.pi) % (2.0 * math.pi) - math.pi
-    forces_along(cfrc_ext, feet, xmat, trunk, 2, out[3:])
+    forces_along(cfrc_ext, feet, xmat, trunk, 2, out[3:7])
+    out[7] = gyro[0]
+    out[8] = vel[1]
 
 
 class ReadoutArrays(NamedTuple):
     """What :func:`trunk_readout` reads and writes, for compiled code that reads the trunk itself
     (:func:`read_trunk`; :meth:`hunter_env.sim.simulation.HunterSim.loop_arrays`)."""
 
-    #: the read-out written: roll, pitch, yaw (rad), the four foot forces along trunk z (N)
+    #: the read-out written (:data:`READOUT_SIZE`)
     out: np.ndarray
     #: the IMU orientation (a view into ``sensordata``)
     quat: np.ndarray
@@ -74,12 +85,15 @@ class ReadoutArrays(NamedTuple):
     #: the foot bodies' ids, the trunk's
     feet: np.ndarray
     trunk: int
+    #: the gyro's and the velocimeter's sensor data (views)
+    gyro: np.ndarray
+    vel: np.ndarray
 
 
 @jit
 def read_trunk(r):
     """:func:`trunk_readout` of the arrays ``r`` (a :class:`ReadoutArrays`)."""
-    trunk_readout(r.quat, r.yaw0, r.cfrc_ext, r.feet, r.xmat, r.trunk, r.out)
+    trunk_readout(r.quat, r.yaw0, r.cfrc_ext, r.feet, r.xmat, r.trunk, r.gyro, r.vel, r.out)
 
 
 #: a cycle summary's array (:func:`summarize`): the sums of the 6 signals (roll, pitch, yaw, gyro

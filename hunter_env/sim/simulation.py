@@ -33,7 +33,15 @@ from hunter_env.compiled import native
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.control.kernel import KernelArrays
 from hunter_env.sim.pushes import Push, PushArrays, apply_pushes, push_arrays
-from hunter_env.sim.sensors import HunterSensors, ReadoutArrays, trunk_readout
+from hunter_env.sim.sensors import (
+    FORCES,
+    R_ROLL_RATE,
+    R_VY,
+    READOUT_SIZE,
+    HunterSensors,
+    ReadoutArrays,
+    read_trunk,
+)
 from hunter_env.world.courses import make_course
 from hunter_env.world.model import DEFAULT_TIMESTEP, ContactParams, build_model
 
@@ -179,12 +187,22 @@ class HunterSim:
         self._no_warnings = bytes(self._warnings.nbytes)
         self._qpos = d.qpos
         self._ctrl = d.ctrl
-        self._quat = d.sensordata[self.sensors.quat]
-        self._cfrc_ext = d.cfrc_ext
-        self._xmat = d.xmat
-        #: the read-out: roll, pitch, yaw (rad), the four foot forces along trunk z (N)
-        self._readout = np.zeros(7)
-        self._force = self._readout[3:]
+        #: the read-out (hunter_env.sim.sensors.READOUT_SIZE): roll, pitch, yaw (rad), the four
+        #: foot forces along trunk z (N), the roll rate (rad/s), the lateral velocity (m/s)
+        self._readout = np.zeros(READOUT_SIZE)
+        self._force = self._readout[FORCES]
+        s = self.sensors
+        self._readout_arrays = ReadoutArrays(
+            self._readout,
+            d.sensordata[s.quat],
+            float(self.yaw0),
+            d.cfrc_ext,
+            d.xmat,
+            s.foot_bodies,
+            int(s.trunk),
+            d.sensordata[s.gyro],
+            d.sensordata[s.vel],
+        )
         self.set_pushes(())
         self.sense()
 
@@ -207,17 +225,9 @@ class HunterSim:
 
     def sense(self) -> None:
         """The read-out the controller gets at the next control step (and observers now): body
-        angles and foot forces, one compiled call
-        (:func:`~hunter_env.sim.sensors.trunk_readout`)."""
-        trunk_readout(
-            self._quat,
-            self.yaw0,
-            self._cfrc_ext,
-            self.sensors.foot_bodies,
-            self._xmat,
-            self.sensors.trunk,
-            self._readout,
-        )
+        angles, foot forces, roll rate and lateral velocity, one compiled call
+        (:func:`~hunter_env.sim.sensors.read_trunk`)."""
+        read_trunk(self._readout_arrays)
         self._keep_angles()
 
     def _keep_angles(self) -> None:
@@ -232,8 +242,9 @@ class HunterSim:
 
     @property
     def readout(self) -> np.ndarray:
-        """The read-out array itself (roll, pitch, yaw in rad, the four foot forces along trunk z
-        in N), as the last control step left it; read-only by convention."""
+        """The read-out array itself (:data:`hunter_env.sim.sensors.READOUT_SIZE`: roll, pitch,
+        yaw in rad, the four foot forces along trunk z in N, the roll rate in rad/s, the lateral
+        velocity in m/s), as the last control step left it; read-only by convention."""
         return self._readout
 
     def rpy(self) -> tuple[float, float, float]:
@@ -276,7 +287,10 @@ class HunterSim:
     def act(self) -> None:
         """The controller, on the last read-out, writes the joint targets into ``data.ctrl``."""
         roll, pitch, yaw = self._rpy
-        self.controller.step(self._control_dt, roll, pitch, yaw, self._force, out=self._ctrl)
+        r = self._readout
+        self.controller.step(
+            self._control_dt, roll, pitch, yaw, self._force, self._ctrl, r[R_ROLL_RATE], r[R_VY]
+        )
 
     def advance(self) -> None:
         """``nsub`` physics steps (the ``on_physics_step`` listeners after each); sets
@@ -310,18 +324,10 @@ class HunterSim:
         """What a compiled loop steps (:func:`hunter_env.loop.run_episode_steps`): the
         controller's arrays with this sim's control period packed, ``ctrl``, the read-out's
         arrays, the warning counters and ``qpos``."""
-        s = self.sensors
-        readout = ReadoutArrays(
-            self._readout,
-            self._quat,
-            float(self.yaw0),
-            self._cfrc_ext,
-            self._xmat,
-            s.foot_bodies,
-            int(s.trunk),
-        )
         controller = self.controller.compiled_arrays(self._control_dt)
-        return SimArrays(controller, self._ctrl, readout, self._warnings, self._qpos, self._pushes)
+        return SimArrays(
+            controller, self._ctrl, self._readout_arrays, self._warnings, self._qpos, self._pushes
+        )
 
     def after_loop(self) -> None:
         """After a compiled loop: the read-out it left and the instability flag, as

@@ -178,6 +178,22 @@ def fall_score(params: ScoreParams, fall_angle_deg: float) -> float:
     return stability_score(fall_angle_deg, fall_angle_deg, FALL_YAW_DEG, params)
 
 
+#: S_finish's weight of reaching the goal: above what every other term of K <= 40 episodes can
+#: differ by (each episode's progress term <= 100 and S_t <= 150: K (100 + 150) = 10 000)
+FINISH_BONUS = 10_000.0
+
+
+def finish_score(reached: bool, progress: float, s_t: float) -> float:
+    """Beyond the paper: a fitness that ranks finishing first (docs/balance.md "A fitness that
+    ranks finishing first"). 100 ``progress`` (the share of the start's distance to the goal
+    covered, 0-1) for every episode, plus :data:`FINISH_BONUS` + S_t for one that reached the
+    end. Its mean over K scenarios ranks a genome that reaches more of them above one that
+    reaches fewer, then by S_t among equal finishers, and by progress among stalls and falls:
+    a stall far up a slope outranks a fall at its foot, and no stall outranks a finish."""
+    share = min(1.0, max(0.0, progress))
+    return 100.0 * share + ((FINISH_BONUS + s_t) if reached else 0.0)
+
+
 def score_terms(reading: Reading, params: ScoreParams) -> dict[str, float]:
     """Eq (4) of ``reading``: S_theta, S_vmin, S_vmax, S_t."""
     s_theta = stability_score(reading.p_deg, reading.r_deg, reading.y_deg, params)

@@ -220,6 +220,12 @@ class TrotTask:
         """Distance travelled along the course surface since the start (m)."""
         return self.course.arc_length(sim.trunk_x) - self.start_distance
 
+    def progress(self, distance_m: float) -> float:
+        """The share of the start's distance to the goal that ``distance_m`` (along the course
+        since the start) covers, in [0, 1]."""
+        to_go = self.course.arc_length(self.goal_x) - self.start_distance
+        return min(1.0, max(0.0, distance_m / to_go)) if to_go > 0.0 else 1.0
+
     def breakdown(self) -> dict[str, float]:
         """Eq (4) so far, read at the fall if the episode fell; keys
         :data:`hunter_env.names.SCORE_KEYS` (the values Eq (4) used), then

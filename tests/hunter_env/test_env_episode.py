@@ -166,7 +166,7 @@ def test_signature_lists_the_arguments():
     names = list(inspect.signature(HunterEnv).parameters)
     assert names == list(inspect.signature(HunterEnv.__init__).parameters)[1:]
     assert names[:2] == ["course", "impedance"] and names[-3:] == ["render_mode", "width", "height"]
-    assert len(names) == 37 and "unknown" not in names
+    assert len(names) == 38 and "unknown" not in names
 
 
 def test_switches_and_damping_reach_the_controller():

@@ -41,14 +41,19 @@ def test_the_contract_is_names_py_and_builds_nothing():
     contract = HunterEnv.gait_option_contract()  # a classmethod
     assert isinstance(contract, names.ActionContract)
     assert contract == (GAIT_OPTION_NAMES, GAIT_OPTION_LOW, GAIT_OPTION_HIGH)
-    assert contract.names == ("period_s", "beta", "gamma")
-    assert contract.low == (0.5, 1.0, 1.0) and contract.high == (1.0, 30.0, 10.0)
+    assert contract.names[:3] == ("period_s", "beta", "gamma")
+    assert contract.names[3:] == names.BALANCE_OPTION_NAMES
+    assert contract.low == (0.5, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert contract.high == (1.0, 30.0, 10.0, 0.5, 1.0, 0.1, 1.0, 0.4)
     assert all(type(v) is float for v in contract.low + contract.high)
     # GaitParams fields, whose defaults lie inside the bounds
     gait = GaitParams()
     assert set(contract.names) <= {f.name for f in fields(GaitParams)}
     for name, low, high in zip(*contract, strict=True):
-        assert low < getattr(gait, name) < high
+        if name in names.BALANCE_OPTION_NAMES:  # 0 turns a term off
+            assert low <= getattr(gait, name) < high
+        else:
+            assert low < getattr(gait, name) < high
     # the registry's entry point answers it, as for the action
     module, _, attr = gym.spec("HunterSlope-v1").entry_point.partition(":")
     assert getattr(sys.modules[module], attr).gait_option_contract() == contract
@@ -248,3 +253,19 @@ def test_sync_vector_env_passes_the_options_to_every_env():
         assert info["gait"]["period_s"].tolist() == [0.644, 0.644]
     finally:
         envs.close()
+
+
+def test_the_balance_gains_are_options_only_with_the_balance_on():
+    off = gym.make("HunterSlope-v1")
+    with pytest.raises(ValueError, match=r"gait\.balance_velocity_gain_s: a gain of the lateral"):
+        off.reset(seed=0, options={"gait": {"balance_velocity_gain_s": 0.2}})
+    _, info = off.reset(seed=0)
+    assert set(info["gait"]) == {"period_s", "beta", "gamma"}  # the gains that act
+    on = gym.make("HunterSlope-v1", lateral_balance=True)
+    _, info = on.reset(seed=0, options={"gait": {"balance_velocity_gain_s": 0.2}})
+    assert info["gait"]["balance_velocity_gain_s"] == 0.2
+    assert on.unwrapped.sim.params.balance_velocity_gain_s == 0.2
+    assert set(info["gait"]) == set(GAIT_OPTION_NAMES)
+    with pytest.raises(ValueError, match=r"gait\.level_roll_gain_m_per_rad"):
+        on.reset(seed=0, options={"gait": {"level_roll_gain_m_per_rad": 0.5}})
+    off.close(), on.close()

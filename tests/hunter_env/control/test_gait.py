@@ -78,7 +78,9 @@ def test_defaults_are_the_paper_values_with_the_documented_deviations():
         "position_control",
         "variable_impedance",
         "slope_recognition",
+        "lateral_balance",
     )
+    assert not ControlSwitches().lateral_balance  # beyond the paper: off by default
 
 
 @pytest.mark.parametrize(

@@ -75,7 +75,18 @@ def test_the_control_step_allocates_nothing_and_compiles_once():
     loop.run(sim, 300, task)
     signatures = (len(kn.control_step.signatures), len(trunk_readout.signatures))
     c = sim.controller
-    args = (c._prm, c._state, c._report, 0.01, -0.02, 0.03, np.full(4, 60.0), np.zeros(12))
+    args = (
+        c._prm,
+        c._state,
+        c._report,
+        0.01,
+        -0.02,
+        0.03,
+        np.full(4, 60.0),
+        np.zeros(12),
+        0.1,
+        0.02,
+    )
     many_steps(1, *args)  # compiled before counting
     _nrt_python.memsys_enable_stats()
     try:
@@ -92,9 +103,9 @@ def test_the_control_step_allocates_nothing_and_compiles_once():
 
 
 @numba.njit
-def many_steps(n, prm, state, report, roll, pitch, yaw, force, q):
+def many_steps(n, prm, state, report, roll, pitch, yaw, force, q, rate, vy):
     for _ in range(n):
-        kn.control_step(prm, state, report, roll, pitch, yaw, force, q)
+        kn.control_step(prm, state, report, roll, pitch, yaw, force, q, rate, vy)
 
 
 def test_the_layouts_cover_their_arrays_once():
@@ -108,11 +119,15 @@ def test_the_layouts_cover_their_arrays_once():
     legs = ("P_HIP_X", "P_FOOT_Y_HIP", "P_FOOT_Y", "P_SIDE", "P_END", "P_PHASE")
     params = blocks("P_", dict.fromkeys(legs, 4))
     assert len(params) == kn.N_PARAMS and np.all(params == 1)
-    per_leg = ("R_STIFFNESS", "R_OFFSET", "R_SWING", "R_FEET_X", "R_FEET_Y", "R_FEET_Z")
+    per_leg = (
+        "R_STIFFNESS", "R_OFFSET", "R_SWING", "R_FEET_X", "R_FEET_Y", "R_FEET_Z", "R_LEVEL_DZ"
+    )  # fmt: skip
     report = blocks("R_", dict.fromkeys((*per_leg, "R_FORCE"), 4))
     assert len(report) == kn.N_REPORT and np.all(report == 1)
     state = blocks(
-        "S_", {"S_SLOPE": 4, "S_ADMITTANCE": 16, "S_CENTER_X": 4, "S_CENTER_Z": 4, "S_LOAD": 4}
+        "S_",
+        {"S_SLOPE": 4, "S_ADMITTANCE": 16, "S_CENTER_X": 4, "S_CENTER_Z": 4, "S_LOAD": 4}
+        | dict.fromkeys(("S_DY", "S_DY_LIFT", "S_SWUNG"), 4),
     )
     assert len(state) == kn.N_STATE and np.all(state == 1)
 
@@ -177,7 +192,7 @@ def test_the_cache_key_follows_every_source_of_the_package(tmp_path, edited):
 STEP = """
 import gymnasium as gym
 import hunter_env
-from hunter_env.control import jit
+from hunter_env.compiled import jit
 env = gym.make("HunterSlope-v1")
 env.reset(seed=0)
 env.step(env.action_space.sample())

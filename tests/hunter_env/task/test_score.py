@@ -14,12 +14,14 @@ from hunter_env.interface.actions import default_action
 from hunter_env.names import MEASURED_KEYS, SCORE_KEYS
 from hunter_env.task.score import (
     FALL_YAW_DEG,
+    FINISH_BONUS,
     SCORE_READINGS,
     Measured,
     Reading,
     ScoreParams,
     ScoreTracker,
     fall_score,
+    finish_score,
     max_velocity_score,
     min_velocity_score,
     read_episode,
@@ -313,3 +315,42 @@ def test_env_weights_reach_the_score():
     assert info["S_theta"] == 100.0 and info["S_vmax"] == 0.0
     assert info["P"] > 0.0  # the angles were measured, only not weighted
     assert info["S_t"] == info["S_theta"] + info["S_vmin"] + info["S_vmax"]
+
+
+# -- S_finish: a fitness that ranks finishing first (beyond the paper) -------------------------
+def test_finish_score_by_hand():
+    assert finish_score(False, 0.0, 37.0) == 0.0
+    assert finish_score(False, 0.42, 37.0) == pytest.approx(42.0, abs=1e-12)
+    assert finish_score(True, 1.0, 37.5) == 100.0 + FINISH_BONUS + 37.5
+    assert finish_score(False, -0.3, 10.0) == 0.0 and finish_score(False, 1.7, 10.0) == 100.0
+
+
+@pytest.mark.parametrize("k", [1, 4, 8, 40])
+def test_the_mean_of_k_finish_scores_ranks_more_finishes_first(k):
+    """Against the worst case of every other term: the genome with fewer finishes has the best
+    S_t (150) and progress just short of the goal, the other the worst (S_t 0, progress 0)."""
+    rng = np.random.default_rng(k)
+    for _ in range(200):
+        more = int(rng.integers(1, k + 1))
+        fewer = int(rng.integers(0, more))
+        a = [finish_score(True, 1.0, 0.0)] * more + [finish_score(False, 0.0, 150.0)] * (k - more)
+        b = [finish_score(True, 1.0, 150.0)] * fewer
+        b += [finish_score(False, 1.0 - 1e-9, 150.0)] * (k - fewer)
+        assert np.mean(a) > np.mean(b)
+
+
+def test_finish_score_is_in_the_info_and_matches_its_formula():
+    env = gym.make("HunterSlope-v1", course="flat")
+    _, info = env.reset(seed=0)
+    assert info["S_finish"] == 0.0
+    _, _, _, _, info = env.step(default_action())
+    share = env.unwrapped.task.progress(info["distance_m"])
+    assert 0.0 < share < 1.0
+    assert info["S_finish"] == pytest.approx(100.0 * share, abs=1e-12)
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(default_action())
+        done = terminated or truncated
+    assert info["is_success"]  # the default gait reaches the end of the flat course
+    assert info["S_finish"] == 100.0 + FINISH_BONUS + info["S_t"]
+    env.close()
