@@ -12,7 +12,7 @@ reported together with the structural ones (:mod:`evolve.config.schema`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from evolve.config.envs import (
@@ -231,7 +231,9 @@ def check_evaluation(
             issues.append(ConfigIssue(path, f"env.kwargs.{key} is set too; set it in one place"))
     if evaluation.stratify:
         issues += _check_stratify(evaluation, env_id, info)
-    if probe and not issues:
+    if evaluation.variants is not None:
+        issues += _check_variants(evaluation, env_kwargs, accepted, env_id, probe and not issues)
+    if probe and not issues and evaluation.variants is None:
         courses = evaluation.courses or [None]
         for i, course in enumerate(courses):
             kwargs = scenario_kwargs(env_kwargs, evaluation.randomize.env_kwargs(), course)
@@ -241,6 +243,52 @@ def check_evaluation(
             if error:
                 where = f"evaluation.courses.{i}" if course else "evaluation.randomize"
                 issues.append(ConfigIssue(where, f"gym.make({env_id!r}, ...) failed: {error}"))
+    return issues
+
+
+def _check_variants(
+    evaluation: EvaluationConfig,
+    env_kwargs: Mapping[str, Any],
+    accepted: Sequence[str] | None,
+    env_id: str,
+    probe: bool,
+) -> list[ConfigIssue]:
+    """``evaluation.variants``: not with courses or stratify (each gives the scenarios' courses
+    or seeds its own way), each variant's keys env arguments set nowhere else; with ``probe``,
+    each variant's env built once."""
+    if evaluation.courses is not None or evaluation.stratify:
+        other = "courses" if evaluation.courses is not None else "stratify"
+        return [
+            ConfigIssue(
+                "evaluation.variants",
+                f"not with evaluation.{other}: give each scenario's course in its variant",
+            )
+        ]
+    issues = []
+    randomize = evaluation.randomize.env_kwargs()
+    for j, variant in enumerate(evaluation.variants):
+        for key in variant:
+            path = f"evaluation.variants.{j}.{key}"
+            if accepted is not None and key not in accepted:
+                allowed = ", ".join(sorted(accepted))
+                issues.append(
+                    ConfigIssue(
+                        path,
+                        f"not an argument of {env_id}{did_you_mean(key, accepted)}; "
+                        f"allowed: {allowed}",
+                    )
+                )
+            elif key in env_kwargs or key in randomize:
+                where = "env.kwargs" if key in env_kwargs else "evaluation.randomize"
+                issues.append(ConfigIssue(path, f"{where}.{key} is set too; set it in one place"))
+    if probe and not issues:
+        for j, variant in enumerate(evaluation.variants):
+            kwargs = {**scenario_kwargs(env_kwargs, randomize, None), **variant}
+            limit = episode_limit(env_id, variant.get("course"), None)
+            error = probe_env(env_id, kwargs, limit)
+            if error:
+                path = f"evaluation.variants.{j}"
+                issues.append(ConfigIssue(path, f"gym.make({env_id!r}, ...) failed: {error}"))
     return issues
 
 

@@ -78,6 +78,10 @@ class EvaluationConfig(Model):
     #: choose the K reset seeds to cover (first sloped segment's angle, friction) of the
     #: randomization (evolve/evaluation/strata.py) instead of taking the first K of the seed stream
     stratify: Flag = False
+    #: env arguments of each scenario's own (a course, a friction, pushes: one family of a hard
+    #: world each); scenario i adds variants[i % len(variants)] to the run's env arguments and
+    #: the randomization, so K a multiple of their count gives each the same share
+    variants: list[dict[str, Any]] | None = Field(default=None, min_length=1, max_length=1000)
 
 
 def scenario_kwargs(

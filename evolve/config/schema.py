@@ -24,7 +24,7 @@ from evolve.config.engines import ENGINES, missing_requirement
 from evolve.config.evaluation import EvaluationConfig
 from evolve.config.validation import Flag, Int, Model, PositiveReal, Probability, Real
 from evolve.config.yamlio import dump_yaml
-from hunter_env.names import FITNESS_FLOOR, FITNESS_KEYS
+from hunter_env.names import FITNESS_CHOICES, FITNESS_FLOOR
 
 #: config fields that change how a run is executed but never its results
 RUNTIME_FIELDS = (
@@ -177,7 +177,7 @@ class RunConfig(Model):
     #: fixed keeps the env's default)
     fixed: dict[str, Real] = Field(default_factory=dict)
     #: the Eq (4) term the GA maximises (the env reports each in ``info``)
-    fitness: Literal[FITNESS_KEYS] = "S_t"
+    fitness: Literal[FITNESS_CHOICES] = "S_t"
     #: the fitness of an individual whose episode diverged or raised: below any Eq (4) score
     #: (< FITNESS_FLOOR, 0: every fitness key is >= 0, each term of Eq (4) is)
     failure_fitness: Annotated[Real, Field(lt=FITNESS_FLOOR)] = -1.0

@@ -112,6 +112,8 @@ def tuning_scenarios(config) -> tuple[Scenario, ...]:
     """The K scenarios of a run (a :class:`evolve.config.schema.RunConfig`). With K = 1, no courses
     and no randomization: the env as configured with ``derive_seed(seed, "evaluation")``."""
     ev = config.evaluation
+    if ev.variants:
+        return variant_scenarios(config)
     courses = ev.courses or [None]
     if not ev.stratify:
         seeds = tuning_seeds(config.seed, ev.scenarios)
@@ -127,6 +129,29 @@ def tuning_scenarios(config) -> tuple[Scenario, ...]:
         seeds,
     )
     return tuple(replace(sc, draw=d) for sc, d in zip(scenarios, draws, strict=True))
+
+
+def variant_label(variant: Mapping[str, Any], j: int) -> str:
+    """A variant scenario's name for reports: its course's name if it names one, else
+    ``variant J``."""
+    course = variant.get("course")
+    return course if isinstance(course, str) else f"variant {j}"
+
+
+def variant_scenarios(config) -> tuple[Scenario, ...]:
+    """The K scenarios of a run with ``evaluation.variants``: scenario i adds variant
+    ``i % len(variants)`` to the run's env arguments and randomization, with tuning seed i."""
+    ev = config.evaluation
+    base = scenario_kwargs(dict(config.env.kwargs), ev.randomize.env_kwargs(), None)
+    out = []
+    for i, seed in enumerate(tuning_seeds(config.seed, ev.scenarios)):
+        j = i % len(ev.variants)
+        variant = ev.variants[j]
+        course = variant.get("course")
+        limit = episode_limit(config.env.id, course, config.env.max_episode_steps)
+        label = variant_label(variant, j)
+        out.append(Scenario(config.env.id, {**base, **variant}, limit, int(seed), label))
+    return tuple(out)
 
 
 #: the randomization arguments that a ``randomization_draw`` takes (the reset noise is no draw)

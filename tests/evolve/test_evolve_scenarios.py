@@ -520,3 +520,62 @@ def test_a_stratified_run_with_gait_genes_is_the_same_on_one_and_two_workers(tmp
         assert r["gait"] == gait
         d = draw(r["reset_seed"], **dr)
         assert r["draw"] == {"first_slope_deg": d.first_slope_deg, "friction": d.friction}
+
+
+# -- variants: a scenario's own env arguments ------------------------------------------------------
+VARIANTS = [
+    {"course": "slope1", "friction": 0.4},
+    {"course": {"kind": "cross_slope", "lateral_deg": 10.0, "base": "flat"}},
+    {"course": "flat", "pushes": [{"impulse_n_s": 20.0, "direction_deg": 90.0, "time_s": 3.0}]},
+]
+
+
+def test_variants_cycle_over_the_scenarios_with_the_tuning_seeds():
+    config = validate_config(
+        fake_config(
+            env={"id": "HunterSlope-v1", "kwargs": {"lateral_balance": True}},
+            seed=5,
+            evaluation={
+                "scenarios": 4,
+                "variants": VARIANTS,
+                "randomize": {"reset_noise_scale": 0.02},
+            },
+        )
+    )
+    got = scenarios.tuning_scenarios(config)
+    base = {"lateral_balance": True, "reset_noise_scale": 0.02}
+    assert [sc.env_kwargs for sc in got] == [{**base, **VARIANTS[i % 3]} for i in range(4)]
+    assert [sc.reset_seed for sc in got] == scenarios.tuning_seeds(5, 4)
+    assert [sc.course for sc in got] == ["slope1", "variant 1", "flat", "slope1"]
+
+
+def test_variant_errors_name_their_keys():
+    def issues(**evaluation):
+        with pytest.raises(ConfigError) as info:
+            validate_config(
+                fake_config(
+                    env={"id": "HunterSlope-v1", "kwargs": {"friction": 0.5}},
+                    evaluation=evaluation,
+                ),
+                probe=True,
+            )
+        return [str(i) for i in info.value.issues]
+
+    assert issues(variants=[{"course": "flat"}], courses=["slope1"]) == [
+        "evaluation.variants: not with evaluation.courses: give each scenario's course in its "
+        "variant"
+    ]
+    got = issues(
+        variants=[{"frictoin": 0.4}, {"friction": 0.3}, {"reset_noise_scale": 0.1}],
+        randomize={"reset_noise_scale": 0.02},
+    )
+    assert got[0].startswith("evaluation.variants.0.frictoin: not an argument of HunterSlope-v1")
+    assert "did you mean 'friction'" in got[0]
+    assert got[1:] == [
+        "evaluation.variants.1.friction: env.kwargs.friction is set too; set it in one place",
+        "evaluation.variants.2.reset_noise_scale: evaluation.randomize.reset_noise_scale is set "
+        "too; set it in one place",
+    ]
+    got = issues(variants=[{"course": "flat"}, {"course": {"kind": "stairs", "rise_m": 9.0}}])
+    assert len(got) == 1 and got[0].startswith("evaluation.variants.1: gym.make(")
+    assert issues(variants=[]) and issues(variants=[{"course": "flat"}] * 1001)
