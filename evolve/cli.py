@@ -62,6 +62,12 @@ def _evaluate_module() -> ModuleType:
     return evaluate
 
 
+def _frontier_module() -> ModuleType:
+    from evolve.commands import frontier  # at dispatch: it imports the controller and plotting
+
+    return frontier
+
+
 def _reproduce_module() -> ModuleType:
     from evolve.paper import cli as paper_cli  # at dispatch: it imports the report's plotting
 
@@ -72,6 +78,7 @@ def _reproduce_module() -> ModuleType:
 DELEGATED: dict[str, tuple[str, Callable[[], ModuleType]]] = {
     "bench": ("measure the speed of the simulation and the tuner", _bench_module),
     "evaluate": ("test a tuned gait on held-out randomized courses", _evaluate_module),
+    "frontier": ("find where each gait stops working, family by family", _frontier_module),
     "reproduce": ("re-run the paper's experiments, write a report", _reproduce_module),
 }
 

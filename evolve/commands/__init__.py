@@ -2,6 +2,7 @@
 
 - ``runs``: evolve run, resume, replay and show: what they do and print; the run lock taken
 - ``evaluate``: evolve evaluate, the held-out test of a tuned gait
+- ``frontier``: evolve frontier, where each gait stops working, family by family
 - ``bench``: evolve bench, how fast the product is here
 - ``replay``: a run's best genome stepped again and recorded
 - ``summary``: what evolve show prints about a run directory
