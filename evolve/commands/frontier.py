@@ -27,6 +27,7 @@ from typing import Any
 from evolve.commands import evaluate
 from evolve.commands.plots import plot_ladder
 from evolve.commands.tables import format_table
+from evolve.config import bundled
 from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.schema import Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
@@ -174,9 +175,10 @@ def word_gait(word: str) -> Gait | None:
 
 
 def file_gait(path: str) -> Gait:
-    """A run directory's or a best.json's gait (``evolve evaluate``'s ``best`` row)."""
+    """A run directory's or a best.json's gait (``evolve evaluate``'s ``best`` row); a bundled
+    best by name (``hard_best``: configs/hard_best.json)."""
     try:
-        best = evaluate.read_best(Path(path))
+        best = evaluate.read_best(bundled.best_path(path))
         info = evaluate.env_info_of(best)
     except ConfigError as exc:  # the frontier's input, though evaluate's reader found it
         raise ConfigError(exc.issues, "frontier") from None

@@ -27,6 +27,17 @@ def names() -> list[str]:
     return sorted(path.stem for path in directory().glob(f"*{SUFFIX}"))
 
 
+def best_path(name_or_path: str | Path) -> Path:
+    """The best.json a user means: an existing file or anything with a folder in it, as given;
+    else a bundled best by name ("hard_best" or "hard_best.json": ``configs/hard_best.json``,
+    a config's shipped best gait); else as given (reported missing when it is read)."""
+    given = Path(name_or_path)
+    if given.exists() or given.parent != Path("."):
+        return given
+    bundled = directory() / f"{given.name.removesuffix('.json')}.json"
+    return bundled if bundled.is_file() else given
+
+
 def config_path(name_or_path: str | Path) -> Path:
     """The config file a user means: an existing file or anything with a folder in it, as given
     (a missing file is reported when it is read); else a bundled config by name ("yaw" or

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from evolve.config.genome import derive_seed
+from evolve.evaluation.scenarios import OUTCOMES
 
 #: the frontier's reset seeds: [2**33, 2**34), beyond the tuning seeds [0, 2**32) and
 #: ``evolve evaluate``'s [2**32, 2**33) (evolve/evaluation/scenarios.py)
@@ -208,10 +209,13 @@ class Ladder:
     n: list[int] = field(default_factory=list)
     reached: list[int] = field(default_factory=list)
     fell: list[int] = field(default_factory=list)
+    #: every outcome's count per level (evolve/evaluation/scenarios.py's OUTCOMES)
+    outcomes: dict[str, list[int]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         k = len(self.family.levels)
         self.n, self.reached, self.fell = [0] * k, [0] * k, [0] * k
+        self.outcomes = {name: [0] * k for name in OUTCOMES}
 
     @property
     def done(self) -> int:
@@ -235,6 +239,8 @@ class Ladder:
         self.n[level] = len(outcomes)
         self.reached[level] = sum(o == "reached_end" for o in outcomes)
         self.fell[level] = sum(o == "fell" for o in outcomes)
+        for name in self.outcomes:
+            self.outcomes[name][level] = sum(o == name for o in outcomes)
 
     def frontier(self) -> float | None:
         """The hardest level whose success rate is at least :data:`FRONTIER_RATE`."""
@@ -252,6 +258,7 @@ class Ladder:
             "n": list(self.n),
             "reached": list(self.reached),
             "fell": list(self.fell),
+            "outcomes": {name: list(counts) for name, counts in self.outcomes.items()},
             "wilson95": intervals,
             "frontier": self.frontier(),
         }

@@ -7,4 +7,5 @@
 ``impedance``    the admittance (Eq 5) and the variable impedance (Eq 10)
 ``slope``        the slope recognition (Fig 7)
 ``kinematics``   the legs' forward and inverse kinematics
+``balance``      beyond the paper: the lateral foot placement and roll levelling (off by default)
 """

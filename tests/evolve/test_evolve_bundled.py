@@ -17,7 +17,7 @@ SHIPPED = sorted(p.stem for p in (REPO / "configs").glob("*.yaml"))
 
 
 def test_the_bundled_names_are_the_files_of_configs():
-    assert SHIPPED == ["course", "impedance", "robust", "smoke", "yaw"]
+    assert SHIPPED == ["course", "hard", "impedance", "robust", "smoke", "yaw"]
     assert bundled.names() == SHIPPED
 
 
@@ -43,9 +43,9 @@ def test_an_unknown_name_lists_the_bundled_ones(capsys):
         bundled.config_path("yawn")
     message = str(info.value)
     assert "did you mean 'yaw'" in message
-    assert "bundled configs: course, impedance, robust, smoke, yaw" in message
+    assert "bundled configs: course, hard, impedance, robust, smoke, yaw" in message
     assert cli.main(["run", "yawn"]) == 2
-    assert "bundled configs: course, impedance, robust, smoke, yaw" in capsys.readouterr().err
+    assert "bundled configs: course, hard, impedance, robust, smoke, yaw" in capsys.readouterr().err
 
 
 def test_pyproject_lists_every_package():
@@ -60,7 +60,7 @@ def test_pyproject_lists_every_package():
     }
     assert set(setuptools["packages"]) == found | {"evolve.config.files"}
     assert setuptools["package-dir"] == {"evolve.config.files": "configs"}
-    assert setuptools["package-data"]["evolve.config.files"] == ["*.yaml"]
+    assert setuptools["package-data"]["evolve.config.files"] == ["*.yaml", "*.json"]
 
 
 @requires_real_env

@@ -104,3 +104,13 @@ def test_every_family_climbs_from_easy_to_hard_and_the_quick_ones_are_two_levels
         assert quick[0] == family.levels[0] and len(quick) == min(2, len(family.levels))
     assert fr.level_label("mu", 0.35) == "mu 0.35" and fr.level_label("x", 1.2) == "x1.2"
     assert fr.level_label("N s", 24.0) == "24 N s" and fr.level_label("", 1.0, "all") == "all"
+
+
+def test_a_ladder_counts_every_outcome_per_level():
+    lad = fr.Ladder(fr.with_levels(fr.FAMILIES["push"], [0.0, 10.0]))
+    lad.record(0, ["reached_end"] * 3)
+    lad.record(1, ["reached_end", "fell", "left_course", "stalled", "stalled"])
+    out = lad.result()
+    assert out["n"] == [3, 5] and out["reached"] == [3, 1] and out["fell"] == [0, 1]
+    assert out["outcomes"]["stalled"] == [0, 2] and out["outcomes"]["left_course"] == [0, 1]
+    assert [sum(c[i] for c in out["outcomes"].values()) for i in (0, 1)] == out["n"]

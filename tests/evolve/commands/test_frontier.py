@@ -5,14 +5,17 @@ frontier.json in the issue's shape with the ladder's rule applied."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
-from evolve_testutil import requires_real_env
+from evolve_testutil import REPO, requires_real_env
 
 from evolve import cli
 from evolve.commands import frontier
+from evolve.config.load import load_config
 from evolve.evaluation import frontier as fr
 from hunter_env.interface.actions import default_action, paper_action
+from hunter_env.names import ACTION_NAMES
 
 
 # -- inputs: no episodes -----------------------------------------------------------------------
@@ -134,3 +137,20 @@ def test_the_command_writes_its_outputs(tmp_path, capsys, monkeypatch):
     result = json.loads((out / "frontier.json").read_text())
     assert list(result["families"]) == ["step"]
     assert (out / "frontier.md").read_text().startswith("Frontier: the hardest level")
+
+
+def test_the_shipped_hard_best_is_a_gait_by_path_and_by_name():
+    by_path = frontier.file_gait(str(REPO / "configs" / "hard_best.json"))
+    by_name = frontier.file_gait("hard_best")
+    assert by_name == replace(by_path, name=by_name.name)
+    best = json.loads((REPO / "configs" / "hard_best.json").read_text())
+    assert by_path.env_kwargs == {"lateral_balance": True}
+    assert by_path.options == {"gait": best["gait"]}
+    assert by_path.action == [best["action"][k] for k in ACTION_NAMES]
+    assert {"mujoco", "numpy", "gymnasium", "deap"} <= set(best["versions"])
+
+
+def test_the_hard_config_validates_against_the_env():
+    config = load_config(REPO / "configs" / "hard.yaml", probe=True)
+    assert config.fitness == "S_finish" and len(config.evaluation.variants) == 10
+    assert config.evaluation.scenarios == 10 and config.env.kwargs == {"lateral_balance": True}
