@@ -176,13 +176,16 @@ def test_numba_cache_dir_is_respected(tmp_path):
     assert index_files(tmp_path / "numba")
 
 
-@pytest.mark.parametrize("edited", ["control/trajectory.py", "task.py", "terrain.py"])
+@pytest.mark.parametrize(
+    "edited", ["control/trajectory.py", "task/trot.py", "world/ground.py", "loop.py"]
+)
 def test_the_cache_key_follows_every_source_of_the_package(tmp_path, edited):
     # compiled functions live in control/ and beside it (the read-out, course look-ups, the
     # score tracker, the episode loop): an edit of any of them must start a fresh cache
     copy = tmp_path / "hunter_env"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     assert jit.sources_digest(copy) == jit.sources_digest()
+    assert (copy / edited).is_file()  # a source that exists, edited
     with open(copy / edited, "a") as f:
         f.write("\n# an edit\n")
     assert jit.sources_digest(copy) != jit.sources_digest()
