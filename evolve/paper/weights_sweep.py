@@ -4,12 +4,14 @@ and the per-episode table the offline grid re-scores.
 The gaits: the controller's default gait, the paper's Sec III.E gait and random genomes drawn
 from a seeded stream (Table I's four trajectory genes within configs/yaw.yaml's bounds; for most
 of them M and K too, within configs/impedance.yaml's, for the rest yaw.yaml's fixed M and K).
-Each trots the same randomized slope1 courses: configs/yaw.yaml's env with ``evolve
-evaluate``'s default randomization, reset seeds from the stream "weights/<j>" of
-:data:`STUDY_SEED` (tuning-range seeds, never held-out ones: evolve/evaluation/scenarios.py),
-through evolve's own episode function (:func:`evolve.evaluation.fitness.evaluate_action`) on the
-process backend. Every episode is a row of :data:`EPISODES_FILE`: its genome, how it ended, what it
-measured and the env's own Eq (4) terms (floats written as repr: they read back bit for bit).
+Each trots the same randomized slope1 courses: ``HunterSlope-v1`` under the env's defaults
+(every control of Sec III on, as the study was measured; configs/yaw.yaml runs its search under
+Sec II's conditions instead) with ``evolve evaluate``'s default randomization, reset seeds from
+the stream "weights/<j>" of :data:`STUDY_SEED` (tuning-range seeds, never held-out ones:
+evolve/evaluation/scenarios.py), through evolve's own episode function
+(:func:`evolve.evaluation.fitness.evaluate_action`) on the process backend. Every episode is a
+row of :data:`EPISODES_FILE`: its genome, how it ended, what it measured and the env's own Eq (4)
+terms (floats written as repr: they read back bit for bit).
 """
 
 from __future__ import annotations
@@ -49,8 +51,9 @@ STUDY_SEED = 0
 #: courses per genome, and the random genomes: (with random M, K; with yaw.yaml's M, K)
 COURSES = 4
 FULL_GENOMES, QUICK_GENOMES = (150, 50), (3, 1)
-#: the course the genomes trot (configs/yaw.yaml's env runs it)
-COURSE = "slope1"
+#: the env and the course the genomes trot: slope 1 with every control on (the env's defaults),
+#: where the documented S_t of the gaits is read
+ENV_ID, COURSE = "HunterSlope-v1", "slope1"
 #: the episode table, in the output directory
 EPISODES_FILE = "weights_episodes.csv"
 #: the episode table's columns
@@ -116,13 +119,12 @@ def course_seeds(n: int = COURSES, seed: int = STUDY_SEED) -> list[int]:
 
 
 def courses(n: int = COURSES, seed: int = STUDY_SEED) -> tuple[Scenario, ...]:
-    """The randomized courses every genome trots: configs/yaw.yaml's env, ``evolve evaluate``'s
-    default randomization."""
-    env = load_config(configs_directory() / "yaw.yaml").env
+    """The randomized courses every genome trots: :data:`ENV_ID` with its defaults and its
+    time limit, ``evolve evaluate``'s default randomization."""
     return make_scenarios(
-        env.id,
-        env.kwargs,
-        env.max_episode_steps,
+        ENV_ID,
+        {},
+        None,
         DEFAULT_HELD_OUT_RANDOMIZE,
         [COURSE],
         course_seeds(n, seed),
