@@ -7,7 +7,12 @@ name: yaw
 env:
   id: HunterSlope-v1
   # max_episode_steps: null   -> the registered limit (one env step = one gait cycle)
-  kwargs: {}
+  # Sec II's conditions (docs/paper.md, "The trajectory search"): the admittance of Sec III.A on
+  # with the fixed M and K below, Sec III.C's yaw control off (no variable impedance, Eq (10), and
+  # so no thrust). The paper tunes the trajectory before adding its yaw control: "the trajectory
+  # ... is optimized by EA to reduce the yaw angle" (Sec II.D), and Sec III.C comes after.
+  kwargs:
+    variable_impedance: false
 # Table I: the four trajectory genes and their bounds (m)
 genes:
   stride_m:           {low: 0.065, high: 0.085}

@@ -32,7 +32,7 @@ from evolve.paper.facts import (
     slope_angles_deg,
 )
 from evolve.paper.report import md_table
-from evolve.paper.searches import TUNED_ALL, UNTUNED_ALL
+from evolve.paper.searches import TUNED_ALL, TUNED_SEC2, UNTUNED_ALL, UNTUNED_SEC2
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
 
@@ -79,29 +79,43 @@ def _within(found: float, paper: float) -> bool:
 
 
 # -- the rules: one per claim, each reading the sections' numbers ``r`` --------------------------
+def _all_controls(y: Mapping[str, Any], name: str) -> str:
+    """A section-1 setting's reached count with all controls, beside a Sec II verdict."""
+    s = y.get(name)
+    return "" if s is None else f"; all controls {s['reached_end']}/{s['runs']}"
+
+
 def fig4_untuned(r: Mapping[str, Any]) -> Claim:
-    # judged with all controls on: the condition configs/yaw.yaml tunes the trajectory under
-    un = r["yaw"]["settings"][UNTUNED_ALL]
+    # judged under Sec II's conditions (docs/paper.md "The trajectory search (Sec II, Table I)"):
+    # Fig 4 comes before Sec III.C's yaw control, the condition configs/yaw.yaml tunes under
+    y = r["yaw"]["settings"]
+    un = y[UNTUNED_SEC2]
     return Claim(
         "Fig 4: with the untuned 2-D trajectory the robot cannot climb; its yaw grows",
         decide(
             reached(un) < REACHED_HALF and un["Y_deg"] > YAW_GROWS_DEG,
             reached(un) < REACHED_HALF or un["Y_deg"] > YAW_GROWS_DEG,
         ),
-        f"reached end {un['reached_end']}/{un['runs']}, max yaw {un['Y_deg']:.1f} deg",
+        f"Sec II conditions: reached end {un['reached_end']}/{un['runs']}, max yaw "
+        f"{un['Y_deg']:.1f} deg{_all_controls(y, UNTUNED_ALL)}",
     )
 
 
 def fig5_tuned(r: Mapping[str, Any]) -> Claim:
     y = r["yaw"]["settings"]
-    un, tu = y[UNTUNED_ALL], y[TUNED_ALL]
+    un, tu = y[UNTUNED_SEC2], y[TUNED_SEC2]
     less_yaw = tu["Y_deg"] < YAW_REDUCED_FRACTION * un["Y_deg"]
     return Claim(
         "Fig 5: the GA-tuned trajectory reduces yaw and climbs",
         decide(reached(tu) >= REACHED_HALF and less_yaw, reached(tu) > reached(un) or less_yaw),
-        f"reached end {tu['reached_end']}/{tu['runs']} (untuned {un['reached_end']}/"
-        f"{un['runs']}), max yaw {tu['Y_deg']:.1f} deg (untuned {un['Y_deg']:.1f})",
+        f"Sec II conditions: reached end {tu['reached_end']}/{tu['runs']} (untuned "
+        f"{un['reached_end']}/{un['runs']}), max yaw {tu['Y_deg']:.1f} deg (untuned "
+        f"{un['Y_deg']:.1f}){_all_controls(y, TUNED_ALL)}",
     )
+
+
+#: the claims section 1 alone decides (``evolve reproduce --only yaw``)
+YAW_RULES = (fig4_untuned, fig5_tuned)
 
 
 def impedance_found(r: Mapping[str, Any]) -> Claim:
@@ -240,9 +254,12 @@ RULES: tuple[Callable[[Mapping[str, Any]], Claim | None], ...] = (
 )
 
 
-def judge(r: Mapping[str, Any]) -> list[Claim]:
-    """Every claim, decided from the sections' numbers ``r`` (results.json's content)."""
-    return [claim for rule in RULES if (claim := rule(r)) is not None]
+def judge(
+    r: Mapping[str, Any], rules: tuple[Callable[[Mapping[str, Any]], Claim | None], ...] = RULES
+) -> list[Claim]:
+    """Every claim (or those of ``rules``), decided from the sections' numbers ``r``
+    (results.json's content)."""
+    return [claim for rule in rules if (claim := rule(r)) is not None]
 
 
 def judge_held_out(summary: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> Claim:

@@ -2,6 +2,7 @@
 
     evolve reproduce [--out DIR] [--quick] [--workers N] [--yaw-run DIR] [--impedance-run DIR]
                      [--robust-run DIR]
+    evolve reproduce --only yaw [--out DIR] [--quick] [--workers N] [--yaw-run DIR]
     evolve reproduce --only weights [--out DIR] [--quick] [--workers N] [--episodes CSV]
     evolve reproduce --only convergence [--out DIR] [--quick] [--workers N]
 
@@ -11,6 +12,8 @@ one seed, fewer sweep points) for CI; the full report runs the paper's GA search
 every simulation over several reset-noise seeds. ``--yaw-run`` / ``--impedance-run`` /
 ``--robust-run`` reuse a finished ``evolve run`` of configs/yaw.yaml / impedance.yaml /
 robust.yaml instead of running it again.
+``--only yaw`` runs section 1 alone: configs/yaw.yaml's search (or ``--yaw-run``'s) and Figs 4-5
+on its best, with the two claims they decide.
 ``--only weights`` runs the study of Eq (4)'s weights alone (evolve/paper/weights.py); with
 ``--episodes`` it re-scores a recorded episode table (its ``weights_episodes.csv``) without
 simulating. The weights the study chooses are printed last. ``--only convergence`` runs section 10
@@ -34,7 +37,12 @@ from evolve.config.errors import ConfigError
 from evolve.config.schema import Workers
 from evolve.config.validation import argument_type
 from evolve.paper.jobs import Settings
-from evolve.paper.reproduce import reproduce, reproduce_convergence, reproduce_weights
+from evolve.paper.reproduce import (
+    reproduce,
+    reproduce_convergence,
+    reproduce_weights,
+    reproduce_yaw,
+)
 from evolve.paper.weights import describe
 from evolve.records.atomicio import check_writable
 from evolve.records.streams import output
@@ -52,9 +60,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robust-run", help="reuse a finished run of configs/robust.yaml")
     parser.add_argument(
         "--only",
-        choices=("weights", "convergence"),
-        help="run one study alone: weights (Eq (4)'s weights) or convergence (control rate, "
-        "physics timestep, the paper's gait)",
+        choices=("yaw", "weights", "convergence"),
+        help="run one study alone: yaw (the paper's search and Figs 4-5), weights (Eq (4)'s "
+        "weights) or convergence (control rate, physics timestep, the paper's gait)",
     )
     parser.add_argument(
         "--episodes",
@@ -65,10 +73,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the report; 0 on success (bad arguments raise ConfigError)."""
-    if args.only and (args.yaw_run or args.impedance_run or args.robust_run):
+    if args.only and (args.impedance_run or args.robust_run):
         raise ConfigError(
-            ["--yaw-run, --impedance-run and --robust-run belong to the full report, not --only"],
+            ["--impedance-run and --robust-run belong to the full report, not --only"],
             "evolve reproduce",
+        )
+    if args.yaw_run and args.only not in (None, "yaw"):
+        raise ConfigError(
+            ["--yaw-run belongs to the full report or --only yaw"], "evolve reproduce"
         )
     if args.episodes and args.only != "weights":
         raise ConfigError(["--episodes needs --only weights"], "evolve reproduce")
@@ -80,6 +92,15 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError([f"--out {out}: exists and is not empty"], "evolve reproduce")
     check_writable(out)  # before the studies: a read-only or full --out fails now
     settings = Settings(quick=args.quick, workers=args.workers)
+    if args.only == "yaw":
+        results = reproduce_yaw(out, settings, args.yaw_run)
+        output(
+            f"reproduce: wrote {out / 'report.md'} and {out / 'results.json'} in "
+            f"{results['meta']['wall_s'] / 60:.1f} min"
+        )
+        claims = [(claim["verdict"], claim["claim"]) for claim in results["claims"]]
+        output(format_table(None, claims, align="rl", indent="  "))
+        return 0
     if args.only == "convergence":
         results = reproduce_convergence(out, settings)
         output(

@@ -43,6 +43,13 @@ class Settings:
         return (0,) if self.quick else (0, 1, 2)
 
     @property
+    def yaw_seeds(self) -> tuple[int, ...]:
+        """Section 1's seeds (Figs 4-5): 40, where each of the two verdicts held in 97 % of
+        resamples of 60 measured seeds, 90 % with 20 and 70 % with 3 (docs/results.md "The
+        paper's search")."""
+        return (0,) if self.quick else tuple(range(40))
+
+    @property
     def ablation_seeds(self) -> tuple[int, ...]:
         return (0,) if self.quick else (0, 1, 2, 3)
 

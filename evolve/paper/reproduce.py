@@ -1,8 +1,8 @@
 """Every experiment of the report, in order, into one folder: the GA searches first (evolve's run
 API), then the seven sections' simulations on one set of worker processes, the study of Eq (4)'s
-weights (its own workers), the held-out test, the convergence study, then the claims. The weight
-study and the convergence study also run alone (:func:`reproduce_weights`,
-:func:`reproduce_convergence`)."""
+weights (its own workers), the held-out test, the convergence study, then the claims. The paper's
+search with its Figs 4-5, the weight study and the convergence study also run alone
+(:func:`reproduce_yaw`, :func:`reproduce_weights`, :func:`reproduce_convergence`)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from evolve.ga.progress import Meter
-from evolve.paper.claims import as_results, claims_section, judge
+from evolve.paper.claims import YAW_RULES, as_results, claims_section, judge
 from evolve.paper.convergence import exp_convergence
 from evolve.paper.deviations import exp_deviations
 from evolve.paper.experiments import exp_ablation, exp_fig10, exp_slope2, exp_table2
@@ -139,6 +139,28 @@ def _reproduce_one(
         f"{total / 60:.1f} min on {settings.workers} worker(s).\n"
     )
     return report.results
+
+
+def reproduce_yaw(out: Path, settings: Settings, yaw_run: str | None = None) -> dict[str, Any]:
+    """Section 1 alone (configs/yaw.yaml's run, or ``yaw_run`` reused, and Figs 4-5 on its best)
+    into ``out``, with the claims it decides."""
+
+    def run(report: Report) -> None:
+        run_dir = ga_run("yaw", out, settings, yaw_run)
+        with JobRunner(settings.workers) as runner:
+            exp_yaw(report, settings, runner, run_dir)
+        claims = judge(report.results, YAW_RULES)
+        report.prepend("claims", claims_section(claims), as_results(claims))
+
+    return _reproduce_one(
+        out,
+        settings,
+        "yaw",
+        "the paper's trajectory search (Figs 4-5)",
+        run,
+        {"yaw_run": yaw_run, "seeds": list(settings.yaw_seeds), "noise_rad": NOISE_RAD},
+        "" if yaw_run is None else f" --yaw-run {yaw_run}",
+    )
 
 
 def reproduce_convergence(out: Path, settings: Settings) -> dict[str, Any]:

@@ -31,9 +31,15 @@ from evolve.records import streams
 
 #: the GA of a quick report: 2 generations of 4
 QUICK_GA = ("ga.generations=2", "ga.population=4", "ga.hall_of_fame=2")
-#: section 1's settings (result keys)
+#: section 1's settings (result keys): under Sec II's conditions, where Figs 4-5 are judged, and
+#: with every control of Sec III on, for comparison
+UNTUNED_SEC2, TUNED_SEC2 = "untuned, Sec II conditions", "GA-tuned, Sec II conditions"
 UNTUNED_ALL, TUNED_ALL = "untuned, all controls", "GA-tuned, all controls"
-UNTUNED_SEC2, TUNED_SEC2 = "untuned, Sec II controls", "GA-tuned, Sec II controls"
+#: Sec II's conditions as controller switches (docs/paper.md "The trajectory search (Sec II,
+#: Table I)"): the admittance on at configs/yaw.yaml's fixed M and K, Sec III.C's yaw control off
+#: (no variable impedance, Eq (10), and so no thrust); configs/yaw.yaml's env.kwargs say the same
+#: (a test keeps the two equal)
+SEC2_CONDITIONS = {"variable_impedance": False}
 #: the genes configs/yaw.yaml tunes: the trajectory
 TRAJECTORY = ("stride_m", "foot_height_m", "initial_position_m", "bending_m")
 
@@ -81,21 +87,24 @@ def gait_of(action: dict[str, float]) -> tuple:
 
 
 def exp_yaw(report: Report, settings: Settings, runner: JobRunner, yaw_run: Path) -> None:
-    """[II.C-E, Figs 4-5] untuned vs GA-tuned trajectory on slope1."""
+    """[II.C-E, Figs 4-5] untuned vs GA-tuned trajectory on slope1, under Sec II's conditions and
+    with all controls."""
     ga = best_of(yaw_run)
     action = ga["best"]["action"]
     tuned = {k: action[k] for k in TRAJECTORY}
-    sec2 = pairs(impedance=False, variable_impedance=False)  # Sec II: rotation + posture only
+    tuned_under = ga["best"].get("env", {}).get("kwargs") or {}
+    sec2 = pairs(**SEC2_CONDITIONS)
     settings_rows = [
-        (UNTUNED_ALL, pairs(**UNTUNED), ()),
-        (TUNED_ALL, gait_of(tuned), ()),
         (UNTUNED_SEC2, pairs(**UNTUNED), sec2),
         (TUNED_SEC2, gait_of(tuned), sec2),
+        (UNTUNED_ALL, pairs(**UNTUNED), ()),
+        (TUNED_ALL, gait_of(tuned), ()),
     ]
+    seeds = settings.yaw_seeds
     jobs = [
         Job(label=name, gait=gait, switches=sw, seed=s, record=s == 0)
         for name, gait, sw in settings_rows
-        for s in settings.seeds
+        for s in seeds
     ]
     runs = runner.run(jobs)
     by = {name: [r for r in runs if r["label"] == name] for name, _, _ in settings_rows}
@@ -103,6 +112,9 @@ def exp_yaw(report: Report, settings: Settings, runner: JobRunner, yaw_run: Path
         [],
         {
             "tuned_genes": tuned,
+            "tuned_under": tuned_under,
+            "sec2_conditions": SEC2_CONDITIONS,
+            "seeds": list(seeds),
             "ga_best_fitness": ga["best"]["fitness"],
             "ga_generations": len(ga["logbook"]),
             "settings": {},
@@ -122,24 +134,32 @@ def exp_yaw(report: Report, settings: Settings, runner: JobRunner, yaw_run: Path
             ]
         )
     plot_angles(
-        [by[n][0] for n in (UNTUNED_ALL, TUNED_ALL)],
+        [by[n][0] for n in (UNTUNED_SEC2, TUNED_SEC2)],
         report.figure("fig4_5_yaw.png"),
-        "Figs 4-5: untuned (Sec II.C) vs GA-tuned trajectory on slope1",
+        "Figs 4-5: untuned (Sec II.C) vs GA-tuned trajectory on slope1, Sec II's conditions",
     )
     plot_fitness(ga["logbook"], report.figure("fig_ga_fitness.png"), "S_t")
     results["fitness_curve"] = [
         {"gen": r["gen"], "max": r["max"], "mean": r["mean"]} for r in ga["logbook"]
     ]
+    first, found_in = ga["logbook"][0], ga["best"].get("generation")
+    found = "" if found_in is None else f" in generation {found_in}"
+    switches = ", ".join(f"{k}={v}" for k, v in SEC2_CONDITIONS.items())
+    under = ", ".join(f"{k}={v}" for k, v in tuned_under.items()) or "the env's defaults"
     text = f"""## 1. Untuned vs GA-tuned trajectory on slope 1 (Sec II.C-E, Figs 4-5)
 
 The untuned trajectory is Sec II.C's (l_f {UNTUNED["stride_m"]} m, h_f \
-{UNTUNED["foot_height_m"]} m; the paper's "0.75 m, 0.5 m" read
-as typos); the tuned one is the best of `configs/yaw.yaml` ({len(ga["logbook"])} generations,
-best S_t {ga["best"]["fitness"]:.2f}): stride {tuned["stride_m"]:.4f} m, foot height
-{tuned["foot_height_m"]:.4f} m, initial position {tuned["initial_position_m"]:.4f} m, bending
-{tuned["bending_m"]:.4f} m. "Sec II controls" are the two action modes of Sec II (trajectory
-rotation and posture), without impedance; "all controls" adds the impedance of Sec III.
-{len(settings.seeds)} seed(s) each; means.
+{UNTUNED["foot_height_m"]} m; the paper's "0.75 m, 0.5 m" read as typos); the tuned one is
+the best of `configs/yaw.yaml`, tuned under {under} ({len(ga["logbook"])} generations;
+generation 1's best S_t {first["max"]:.2f}, the run's best {ga["best"]["fitness"]:.2f}{found}):
+stride {tuned["stride_m"]:.4f} m, foot height {tuned["foot_height_m"]:.4f} m, initial position
+{tuned["initial_position_m"]:.4f} m, bending {tuned["bending_m"]:.4f} m.
+
+"Sec II conditions" are the paper's before Sec III.C's yaw control ({switches}): the
+admittance on at M 18 kg, K 3000 N/m, the trajectory's rotation and the posture on; no variable
+impedance and so no thrust. Figs 4-5 are judged there. "All controls" adds Sec III.C's yaw
+control. {len(seeds)} reset-noise seed(s) each ({seeds[0]}-{seeds[-1]}); max |yaw| and |roll|
+are means of the measured maxima.
 
 {
         md_table(
@@ -157,7 +177,8 @@ rotation and posture), without impedance; "all controls" adds the impedance of S
 
 ![Figs 4-5](fig4_5_yaw.png)
 
-*Figs 4-5 (paper): body angles on slope 1, untuned and GA-tuned trajectory (seed 0).*
+*Figs 4-5 (paper): body angles on slope 1, untuned and GA-tuned trajectory under Sec II's
+conditions (seed {seeds[0]}).*
 
 ![GA fitness](fig_ga_fitness.png)
 

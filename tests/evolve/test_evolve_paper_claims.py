@@ -28,8 +28,10 @@ def all_reproduced() -> dict:
     return {
         "yaw": {
             "settings": {
-                "untuned, all controls": setting(reached_end=0, yaw=20.0),
-                "GA-tuned, all controls": setting(yaw=5.0),
+                "untuned, Sec II conditions": setting(reached_end=0, yaw=20.0),
+                "GA-tuned, Sec II conditions": setting(yaw=5.0),
+                "untuned, all controls": setting(yaw=3.0),
+                "GA-tuned, all controls": setting(yaw=3.0),
             }
         },
         "impedance": {"found": {**PAPER_IMPEDANCE}, "best_k": 3000.0},
@@ -74,10 +76,12 @@ def test_every_claim_is_reproduced_on_numbers_that_meet_every_rule():
     ("path", "value", "index", "verdict"),
     [
         # Fig 4: half the runs reaching the end is "climbs"; yaw at the threshold does not "grow"
-        (("yaw", "settings", "untuned, all controls", "reached_end"), 2, 0, C.PARTLY),
-        (("yaw", "settings", "untuned, all controls", "Y_deg"), 10.0, 0, C.PARTLY),
+        (("yaw", "settings", "untuned, Sec II conditions", "reached_end"), 2, 0, C.PARTLY),
+        (("yaw", "settings", "untuned, Sec II conditions", "Y_deg"), 10.0, 0, C.PARTLY),
         # Fig 5: yaw 0.8 x untuned is not "reduced"; it still reaches more than the untuned
-        (("yaw", "settings", "GA-tuned, all controls", "Y_deg"), 16.0, 1, C.PARTLY),
+        (("yaw", "settings", "GA-tuned, Sec II conditions", "Y_deg"), 16.0, 1, C.PARTLY),
+        # ... and reaching less than half is still partly while it yaws less
+        (("yaw", "settings", "GA-tuned, Sec II conditions", "reached_end"), 1, 1, C.PARTLY),
         # Sec III.A: 20 % off is outside, 19 % inside
         (("impedance", "found", "mass_kg"), 18.43 * 1.2, 2, C.PARTLY),
         (("impedance", "found", "mass_kg"), 18.43 * 1.19, 2, C.REPRODUCED),
@@ -116,6 +120,27 @@ def test_each_rule_at_its_threshold(path, value, index, verdict):
     for i, v in index.items() if isinstance(index, dict) else [(index, verdict)]:
         expected[i] = v
     assert verdicts(results) == expected
+
+
+def test_figs_4_5_are_judged_under_sec_2_conditions_with_all_controls_beside():
+    # the all-controls rows (every run reaching the end, little yaw) decide nothing
+    results = all_reproduced()
+    fig4, fig5 = C.judge(results, C.YAW_RULES)
+    assert (fig4.verdict, fig5.verdict) == (C.REPRODUCED, C.REPRODUCED)
+    assert fig4.numbers == (
+        "Sec II conditions: reached end 0/4, max yaw 20.0 deg; all controls 4/4"
+    )
+    assert fig5.numbers == (
+        "Sec II conditions: reached end 4/4 (untuned 0/4), max yaw 5.0 deg (untuned 20.0); "
+        "all controls 4/4"
+    )
+    # the Sec II rows decide: an untuned trajectory that climbs there with little yaw is
+    # neither Fig 4 nor, the tuned one doing no better, Fig 5
+    results["yaw"]["settings"]["untuned, Sec II conditions"] = setting(yaw=3.0)
+    assert [c.verdict for c in C.judge(results, C.YAW_RULES)] == [C.NOT_REPRODUCED] * 2
+    # a report without the comparison rows is judged the same, without their counts
+    del results["yaw"]["settings"]["untuned, all controls"]
+    assert C.fig4_untuned(results).numbers.endswith("max yaw 3.0 deg")
 
 
 def test_the_claims_section_is_a_markdown_table_of_every_claim():

@@ -9,6 +9,7 @@ import sys
 import pytest
 from evolve_testutil import numbers
 
+from evolve import cli
 from evolve.paper.reproduce import SECTIONS
 
 EXPERIMENTS = (
@@ -79,3 +80,37 @@ def test_reproduce_refuses_a_non_empty_output_directory(tmp_path):
     )
     assert run.returncode == 2 and "not empty" in run.stderr
     assert (tmp_path / "x").read_text() == "keep me"
+
+
+def test_only_yaw_takes_yaw_run_and_refuses_the_other_runs(tmp_path, capsys):
+    argv = ["reproduce", "--only", "yaw", "--out", str(tmp_path / "a")]
+    assert cli.main([*argv, "--impedance-run", str(tmp_path)]) == 2
+    assert "--impedance-run and --robust-run belong to the full report" in capsys.readouterr().err
+    # --yaw-run must be a finished run: refused before anything is simulated
+    assert cli.main([*argv, "--yaw-run", str(tmp_path)]) == 2
+    assert "no best.json" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_only_yaw_quick_runs_the_search_and_judges_figs_4_5(tmp_path):
+    out = tmp_path / "yaw"
+    run = subprocess.run(
+        [sys.executable, "-m", "evolve.cli", "reproduce", "--only", "yaw", "--quick"]
+        + ["--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr[-3000:]
+    results = json.loads((out / "results.json").read_text())
+    assert [c["claim"][:5] for c in results["claims"]] == ["Fig 4", "Fig 5"]
+    assert results["yaw"]["tuned_under"] == {"variable_impedance": False}
+    assert set(results["yaw"]["settings"]) == {
+        "untuned, Sec II conditions",
+        "GA-tuned, Sec II conditions",
+        "untuned, all controls",
+        "GA-tuned, all controls",
+    }
+    assert (out / "ga-yaw" / "best.json").is_file() and (out / "fig4_5_yaw.png").is_file()
+    assert results["meta"]["only"] == "yaw" and results["meta"]["seeds"] == [0]
+    assert all(c["verdict"] in run.stdout for c in results["claims"])
