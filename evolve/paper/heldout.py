@@ -6,7 +6,9 @@ variants of the courses that no tuning scenario used: the best of configs/yaw.ya
 search: one deterministic slope-1 episode), the best of configs/robust.yaml (tuned over
 randomized slope-1 scenarios), the controller's default gait and the paper's Sec III.E gait, all
 on the same held-out variants of slope 1 and slope 2 (``evolve evaluate``'s seeds and
-randomization). Slope 2 is never tuned on.
+randomization). Slope 2 is never tuned on. Each run's gaits trot under that run's env: the
+yaw-tuned one under Sec II's conditions (configs/yaw.yaml: no yaw control), the others with
+every control on (configs/robust.yaml).
 """
 
 from __future__ import annotations
@@ -95,13 +97,19 @@ def exp_heldout(report: Report, settings: Settings, yaw_run: Path, robust_run: P
             + md_table(["gait", *(h for _, h in COLUMNS)], rows)
         )
     randomize = ", ".join(f"{k} {v}" for k, v in robust["randomize"].items())
+    yaw_env, robust_env = (
+        ", ".join(f"{k}={v}" for k, v in evaluations[run]["env"]["kwargs"].items())
+        or "the env's defaults, every control on"
+        for run in ("yaw", "robust")
+    )
     text = f"""## 9. Fig 5 on held-out courses: do tuned gaits climb what they were not tuned on?
 
 Every gait on the same randomized variants of slope 1 and slope 2 ({randomize}), drawn from
 held-out seeds that no tuning scenario uses (`evolve evaluate`; slope 2 is never tuned on).
 "yaw-tuned" is the best of configs/yaw.yaml (the paper's search: tuned for one deterministic
-start), "robust-tuned" the best of configs/robust.yaml (tuned over randomized slope-1
-scenarios), "default" the controller's default gait, "paper" the paper's Sec III.E gait.
+start), trotted as it was tuned ({yaw_env}); "robust-tuned" the best of configs/robust.yaml
+(tuned over randomized slope-1 scenarios), "default" the controller's default gait, "paper" the
+paper's Sec III.E gait, these three under {robust_env}.
 |yaw| is the mean of the measured maxima; slip the mean of min(0, the slowest cycle-average
 velocity); S_t under the default (monotone) reading.
 
