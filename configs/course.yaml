@@ -1,5 +1,6 @@
-# The yaw search of configs/yaw.yaml on slope model 2 (Fig 3b: flat -> 15 deg -> -5 deg ->
-# 10 deg -> flat).
+# The genes of configs/yaw.yaml on slope model 2 (Fig 3b: flat -> 15 deg -> -5 deg ->
+# 10 deg -> flat), with every control on (yaw.yaml runs Sec II's conditions; the paper runs no
+# search on slope 2).
 #   evolve run configs/course.yaml
 name: course
 env:

@@ -35,10 +35,10 @@ QUICK_GA = ("ga.generations=2", "ga.population=4", "ga.hall_of_fame=2")
 #: with every control of Sec III on, for comparison
 UNTUNED_SEC2, TUNED_SEC2 = "untuned, Sec II conditions", "GA-tuned, Sec II conditions"
 UNTUNED_ALL, TUNED_ALL = "untuned, all controls", "GA-tuned, all controls"
-#: Sec II's conditions as controller switches (docs/paper.md "The trajectory search (Sec II,
-#: Table I)"): the admittance on at configs/yaw.yaml's fixed M and K, Sec III.C's yaw control off
-#: (no variable impedance, Eq (10), and so no thrust); configs/yaw.yaml's env.kwargs say the same
-#: (a test keeps the two equal)
+#: Sec II's conditions as controller switches: the admittance on at configs/yaw.yaml's fixed M
+#: and K, Sec III.C's yaw control off (no variable impedance, Eq (10), and so no thrust); why:
+#: docs/paper.md "The trajectory search (Sec II, Table I)". configs/yaw.yaml's env.kwargs say
+#: the same (a test keeps the two equal)
 SEC2_CONDITIONS = {"variable_impedance": False}
 #: the genes configs/yaw.yaml tunes: the trajectory
 TRAJECTORY = ("stride_m", "foot_height_m", "initial_position_m", "bending_m")
