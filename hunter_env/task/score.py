@@ -65,9 +65,9 @@ class ScoreParams:
     w1: float = 1.0
     w2: float = 1.0
     w3: float = 1.0
-    #: S_vmin gain (m/s): S_vmin = 100 alpha1 / max(|V1|, v_floor). alpha1, alpha2: chosen by
-    #: the weight study (``evolve reproduce --only weights``; docs/results.md "The weights of
-    #: Eq (4)"): the S_t that ranks gaits closest to their success rate
+    #: S_vmin gain (m/s): S_vmin = 100 alpha1 / max(|V1|, v_floor). alpha1, alpha2: the weight
+    #: study's pick of 2026-12-15 (``evolve reproduce --only weights``), kept although today's
+    #: study picks others; why, with its numbers: docs/results.md "The weights of Eq (4)"
     alpha1: float = 0.003
     #: S_vmax gain (s/m): S_vmax = 100 alpha2 V2
     alpha2: float = 0.15
