@@ -96,7 +96,7 @@ def test_valid_config_round_trips_through_its_resolved_yaml():
             "fixed.mass_kg",
             ["value 100 is outside", "[5, 40]"],
         ),
-        ({"fitness": "S_total"}, "fitness", ["'S_t', 'S_theta', 'S_vmin' or 'S_vmax'"]),
+        ({"fitness": "S_total"}, "fitness", ["'S_t', 'S_theta', 'S_vmin', 'S_vmax' or 'S_finish'"]),
         (
             {"env": {"id": "evolve_fake_env:FakeHunterr-v0"}},
             "env.id",

@@ -61,8 +61,10 @@ def test_the_ga_core_imports_no_plotting_and_imports_at_the_top():
     }
     for name in sorted(core):
         assert local_imports(MODULES[name]) == [], name
-    # the command line imports bench, evaluate and the reproduction when chosen, nothing else late
+    # the command line imports bench, evaluate, frontier and the reproduction when chosen,
+    # nothing else late
     assert sorted(local_imports(MODULES["evolve.cli"])) == [
+        "evolve.commands",
         "evolve.commands",
         "evolve.commands",
         "evolve.paper",
