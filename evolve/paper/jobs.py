@@ -44,9 +44,9 @@ class Settings:
 
     @property
     def yaw_seeds(self) -> tuple[int, ...]:
-        """Section 1's seeds (Figs 4-5): 40, where each of the two verdicts held in 97 % of
-        resamples of 60 measured seeds, 90 % with 20 and 70 % with 3 (docs/results.md "The
-        paper's search")."""
+        """Section 1's seeds (Figs 4-5): 40. Each of its two verdicts came out as on 60 measured
+        seeds in 97 % of 40-seed resamples of them, 90 % of 20-seed and 70 % of 3-seed ones
+        (docs/results.md "The paper's search")."""
         return (0,) if self.quick else tuple(range(40))
 
     @property
