@@ -43,6 +43,13 @@ class Settings:
         return (0,) if self.quick else (0, 1, 2)
 
     @property
+    def yaw_seeds(self) -> tuple[int, ...]:
+        """Section 1's seeds (Figs 4-5): 40. Each of its two verdicts came out as on 60 measured
+        seeds in 97 % of 40-seed resamples of them, 90 % of 20-seed and 70 % of 3-seed ones
+        (docs/results.md "The paper's search")."""
+        return (0,) if self.quick else tuple(range(40))
+
+    @property
     def ablation_seeds(self) -> tuple[int, ...]:
         return (0,) if self.quick else (0, 1, 2, 3)
 
