@@ -39,7 +39,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
 import hunter_env  # noqa: F401 - registers the ids
-from evolve.commands.evaluate import evaluate_gaits, read_best, tables
+from evolve.commands.evaluate import HeldOutRequest, evaluate_gaits, read_best, tables
 from evolve.config.bundled import config_path
 from evolve.config.yamlio import read_config_file
 from evolve.evaluation.policy import Policy, SB3Policy
@@ -176,14 +176,8 @@ def plot_learning_curve(data: dict[str, np.ndarray], path: Path, window: int = 5
 def judge(args: argparse.Namespace, model: Path) -> dict:
     """``evolve evaluate``'s held-out test of the GA's best (its best and the default gait) and
     the PPO policy, on the same scenarios."""
-    held_out = argparse.Namespace(
-        courses=args.episodes,
-        seed=0,
-        course=None,
-        workers=args.envs,
-        backend="process",
-        scheduler=None,
-        max_episode_steps=None,
+    held_out = HeldOutRequest(
+        episodes_per_course=args.episodes, workers=args.envs, backend="process"
     )
     policy = Policy(SB3Policy(model), POLICY_ENV, str(model))
     return evaluate_gaits(

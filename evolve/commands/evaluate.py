@@ -19,7 +19,7 @@ Each gait runs with its own reset options: best.json's with the gait options it 
 gait with the env's (no options). evaluate.json lists them under ``gait_options``.
 
 A policy (``--policy model.zip --trust-policy``: a Stable-Baselines3 model, the ``[rl]`` extra;
-in Python any callable obs -> action, ``evaluate_gaits(..., policies=...)``,
+in Python any callable obs -> action, ``evaluate_gaits(best, request, policies=...)``,
 evolve/evaluation/policy.py) runs beside them on the same scenarios, with ``--policy-env`` (a
 JSON object) set on their env, and gets a row of the same table. A model file holds pickles,
 which run code as it is loaded: without ``--trust-policy`` it is refused, not opened. Before
@@ -36,17 +36,24 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import Field
 
 from evolve.commands.plots import plot_evaluate
 from evolve.commands.tables import format_table
 from evolve.config.envs import EnvLookupError, env_info, make_env, probe_env
 from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.load import backend_fields, load_run_config
-from evolve.config.schema import RUN_CONFIG_FILE, Workers, scheduler_argument
-from evolve.config.validation import Int, argument_type
+from evolve.config.schema import (
+    RUN_CONFIG_FILE,
+    Backend,
+    Scheduler,
+    Workers,
+    scheduler_argument,
+)
+from evolve.config.validation import Int, argument_type, problem
 from evolve.evaluation import backends, batch, fitness
 from evolve.evaluation.policy import Policy, SB3Policy
 from evolve.evaluation.scenarios import (
@@ -91,6 +98,74 @@ COLUMNS = (
 )
 #: measured info key, and the score key read where an env does not report it
 _MEASURED = (("max_pitch_deg", "P"), ("max_roll_deg", "R"), ("max_yaw_deg", "Y"))
+
+
+#: one or more course names
+_COURSE_NAMES = Annotated[
+    tuple[Annotated[str, Field(strict=True, min_length=1)], ...], Field(min_length=1)
+]
+#: each field of a :class:`HeldOutRequest`: the type its command-line option parses to
+_REQUEST_TYPES = {
+    "courses": _COURSE_NAMES,
+    "episodes_per_course": Int(1, MAX_EPISODES),
+    "seed": Int(0),
+    "workers": Workers | None,
+    "backend": Backend | None,
+    "scheduler": Scheduler,
+    "max_episode_steps": Int(1) | None,
+}
+
+
+@dataclass(frozen=True)
+class HeldOutRequest:
+    """What a held-out test runs (:func:`evaluate_gaits`): ``evolve evaluate``'s options but
+    the file, the policies and the outputs. Validated as it is made, with the command line's
+    types: a :class:`~evolve.config.errors.ConfigError` lists every field that is wrong."""
+
+    #: the courses to test on, each once (``--course``)
+    courses: tuple[str, ...] = DEFAULT_COURSES
+    #: randomized variants per course (``--courses``)
+    episodes_per_course: int = DEFAULT_EPISODES
+    #: the seed of the held-out variants (``--seed``): 0 gives the same variants to every run
+    seed: int = 0
+    #: worker processes (``--workers``); None: the run's config.yaml's, else 2
+    workers: int | None = None
+    #: "process" or "dask" (``--backend``); None: the run's, else "process"
+    backend: str | None = None
+    #: a Dask scheduler's address or "local" (``--scheduler``; implies dask)
+    scheduler: str | None = None
+    #: episode length in env steps (``--max-episode-steps``); None: the course's registered limit
+    max_episode_steps: int | None = None
+
+    def __post_init__(self) -> None:
+        problems = [
+            f"{name}: {message}"
+            for name, kind in _REQUEST_TYPES.items()
+            if (message := problem(kind, getattr(self, name))) is not None
+        ]
+        if not problems:
+            object.__setattr__(self, "courses", tuple(self.courses))
+            given = Counter(self.courses)  # each would run every episode again (and hold them)
+            problems = [
+                f"--course {c}: given {n} times; give each course once"
+                for c, n in given.items()
+                if n > 1
+            ]
+        if problems:
+            raise ConfigError(problems, "evaluate")
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> HeldOutRequest:
+        """The request of ``evolve evaluate``'s command line (:func:`add_arguments`)."""
+        return cls(
+            courses=tuple(args.course or DEFAULT_COURSES),
+            episodes_per_course=args.courses,
+            seed=args.seed,
+            workers=args.workers,
+            backend=args.backend,
+            scheduler=args.scheduler,
+            max_episode_steps=args.max_episode_steps,
+        )
 
 
 @dataclass(frozen=True)
@@ -237,18 +312,18 @@ def env_info_of(best: Mapping[str, Any]):
         raise ConfigError([f"{best['file']}: {exc}"], "evaluate") from None
 
 
-def _run_settings(best: Mapping[str, Any], args: argparse.Namespace) -> tuple[str, int, dict]:
-    """(backend, workers, options): the command line's, else those of the run's config.yaml
+def _run_settings(best: Mapping[str, Any], request: HeldOutRequest) -> tuple[str, int, dict]:
+    """(backend, workers, options): the request's, else those of the run's config.yaml
     (validated: a run directory may come from anyone), else the defaults."""
     folder = Path(best["file"]).parent
-    fields = backend_fields(args.backend, args.scheduler)
+    given = backend_fields(request.backend, request.scheduler)
     if (folder / RUN_CONFIG_FILE).is_file():
-        run = load_run_config(folder, workers=args.workers, **fields)
+        run = load_run_config(folder, workers=request.workers, **given)
         backend, workers = run.backend, run.workers
         scheduler, start_method = run.scheduler, run.start_method
     else:  # a best.json alone
-        backend, workers = fields["backend"] or "process", args.workers or 2
-        scheduler, start_method = fields["scheduler"], None
+        backend, workers = given["backend"] or "process", request.workers or 2
+        scheduler, start_method = given["scheduler"], None
     if backend == "dask":
         return backend, workers, {"scheduler": None if scheduler == "local" else scheduler}
     return backend, workers, {"start_method": start_method}
@@ -397,27 +472,26 @@ def run_episodes(
 
 def evaluate_gaits(
     best: Mapping[str, Any],
-    args: argparse.Namespace,
+    request: HeldOutRequest | None = None,
     progress=None,
     only: Sequence[str] | None = None,
     policies: Mapping[str, Policy] | None = None,
 ) -> dict:
-    """Everything evaluate.json holds; ``only``: just these of :func:`gaits`' gaits (default:
+    """Everything evaluate.json holds, of the held-out test ``request`` asks for (None: the
+    defaults, :class:`HeldOutRequest`); ``only``: just these of :func:`gaits`' gaits (default:
     all three); ``policies``: name -> policy, each run on the same scenarios (a row each)."""
+    request = HeldOutRequest() if request is None else request
     info = env_info_of(best)
-    courses = list(args.course or DEFAULT_COURSES)
-    given = Counter(courses)
-    if max(given.values()) > 1:  # each would run every episode again (and hold them all)
-        raise ConfigError(
-            [
-                f"--course {c}: given {n} times; give each course once"
-                for c, n in given.items()
-                if n > 1
-            ],
-            "evaluate",
-        )
+    courses = list(request.courses)
     randomize, source = randomization(best)
-    scenarios = held_out(best, randomize, courses, args.courses, args.seed, args.max_episode_steps)
+    scenarios = held_out(
+        best,
+        randomize,
+        courses,
+        request.episodes_per_course,
+        request.seed,
+        request.max_episode_steps,
+    )
     tuning = sorted({int(r["reset_seed"]) for r in best.get("scenarios") or []})
     if best.get("reset_seed") is not None:
         tuning = sorted(set(tuning) | {int(best["reset_seed"])})
@@ -434,7 +508,7 @@ def evaluate_gaits(
     labels = [(gait, sc) for gait in actions for sc in scenarios]
     items += [(p.act, p.scenario(sc), None) for p in policies.values() for sc in scenarios]
     labels += [(name, sc) for name in policies for sc in scenarios]
-    name, workers, settings = _run_settings(best, args)
+    name, workers, settings = _run_settings(best, request)
     start = time.perf_counter()
     with backends.make_backend(name, spec, workers, **settings) as engine:
         where = engine.description
@@ -453,8 +527,8 @@ def evaluate_gaits(
         "run": best.get("run"),
         "env": {"id": best["env_id"], "kwargs": best["env"].get("kwargs") or {}},
         "courses": courses,
-        "episodes_per_course": args.courses,
-        "seed": args.seed,
+        "episodes_per_course": request.episodes_per_course,
+        "seed": request.seed,
         "held_out_seed_range": list(HELD_OUT_SEEDS),
         "tuning_seeds": tuning,
         "randomize": randomize,
@@ -491,11 +565,12 @@ def command_line_policies(args: argparse.Namespace) -> dict[str, Policy]:
 
 
 def main(args: argparse.Namespace) -> int:
+    request = HeldOutRequest.from_args(args)
     policies = command_line_policies(args)
     best = read_best(Path(args.path))
     out_dir = Path(args.out) if args.out else Path(best["file"]).parent / OUT_DIR
     check_writable(out_dir)  # before the episodes: a read-only or full --out fails now
-    result = evaluate_gaits(best, args, progress=streams.problem, policies=policies)
+    result = evaluate_gaits(best, request, progress=streams.problem, policies=policies)
     write_json(out_dir / JSON_FILE, result)
     text = tables(result["summary"], markdown=False)
     source = "the run's" if result["randomize_from"] == "run" else "the default"

@@ -154,6 +154,12 @@ def _check_scheduler(value: Any) -> str | None:
     return value
 
 
+#: an execution backend's name (:data:`~evolve.config.engines.ENGINES`), its packages installed
+Backend = Annotated[str, BeforeValidator(_check_backend)]
+#: a Dask scheduler's address; "local" and None: a LocalCluster (validated as None)
+Scheduler = Annotated[str | None, BeforeValidator(_check_scheduler)]
+
+
 def scheduler_argument(text: str) -> str:
     """argparse ``type=`` of ``--scheduler``: the address as given (``local`` too), if it is one
     the config's ``scheduler`` takes (:func:`_check_scheduler`)."""
@@ -186,10 +192,10 @@ class RunConfig(Model):
     evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
     seed: Seed = 0
     workers: Workers = 2
-    backend: Annotated[str, BeforeValidator(_check_backend)] = "process"
+    backend: Backend = "process"
     #: the dask backend's scheduler address (tcp://host:8786); None: a LocalCluster of
     #: ``workers`` processes on this machine
-    scheduler: Annotated[str | None, BeforeValidator(_check_scheduler)] = None
+    scheduler: Scheduler = None
     #: multiprocessing start method for the process backend; None: the platform default
     start_method: Literal["fork", "spawn", "forkserver"] | None = None
     #: seconds an evaluation may run before its worker is taken for hung (killed, the evaluation

@@ -3,8 +3,9 @@
 The types accept what a user means and nothing else: a number is an int or a float (an int where
 an int is asked for), never a boolean or a string, and a real number is finite. The config schema
 (:mod:`evolve.config.schema`, :mod:`evolve.config.evaluation`) is built from them and
-:class:`Model`, the env checks reuse them through :func:`validated`, and
-the command line's numeric options through :func:`argument_type`. :func:`issues_of` turns a
+:class:`Model`, the env checks reuse them through :func:`validated`, the held-out request
+(:class:`evolve.commands.evaluate.HeldOutRequest`) through :func:`problem`, and the command
+line's numeric options through :func:`argument_type`. :func:`issues_of` turns a
 pydantic error into :class:`~evolve.config.errors.ConfigIssue` s that name the key's dotted path
 and what is allowed.
 """
@@ -55,6 +56,22 @@ def validated(kind: Any, value: Any) -> Any | None:
         return None
 
 
+def _first_error(exc: ValidationError, value: Any) -> str:
+    """The first error of ``exc`` and the value that raised it, as a user reads it."""
+    msg = exc.errors(include_url=False)[0]["msg"]
+    return f"{msg.removeprefix('Value error, ')} (got {value!r})"
+
+
+def problem(kind: Any, value: Any) -> str | None:
+    """What is wrong with ``value`` as ``kind`` (a model class or one of these types), in the
+    words :func:`argument_type` uses; None if it is valid."""
+    try:
+        _adapter(kind).validate_python(value)
+    except ValidationError as exc:
+        return _first_error(exc, value)
+    return None
+
+
 def argument_type(kind: Any) -> Callable[[str], Any]:
     """An argparse ``type=``: the option's text validated as ``kind``."""
 
@@ -62,9 +79,7 @@ def argument_type(kind: Any) -> Callable[[str], Any]:
         try:
             return _adapter(kind).validate_strings(text)
         except ValidationError as exc:
-            raise argparse.ArgumentTypeError(
-                f"{exc.errors(include_url=False)[0]['msg']} (got {text!r})"
-            ) from None
+            raise argparse.ArgumentTypeError(_first_error(exc, text)) from None
 
     return parse
 

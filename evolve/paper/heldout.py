@@ -11,12 +11,16 @@ randomization). Slope 2 is never tuned on.
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from evolve.commands.evaluate import DEFAULT_COURSES, evaluate_gaits, read_best
+from evolve.commands.evaluate import (
+    DEFAULT_COURSES,
+    HeldOutRequest,
+    evaluate_gaits,
+    read_best,
+)
 from evolve.commands.plots import plot_evaluate
 from evolve.ga.outputs import BEST_FILE
 from evolve.paper.jobs import Settings
@@ -45,16 +49,14 @@ COLUMNS = (
 def _held_out(run_dir: Path, settings: Settings, only: tuple[str, ...] | None = None) -> dict:
     """``evolve evaluate`` of a finished run, in this process's terms (``only``: those of its
     gaits)."""
-    args = argparse.Namespace(
-        courses=QUICK_EPISODES if settings.quick else EPISODES,
+    request = HeldOutRequest(
+        courses=DEFAULT_COURSES,
+        episodes_per_course=QUICK_EPISODES if settings.quick else EPISODES,
         seed=0,
-        course=list(DEFAULT_COURSES),
         workers=settings.workers,
         backend="process",
-        scheduler=None,
-        max_episode_steps=None,
     )
-    return evaluate_gaits(read_best(run_dir / BEST_FILE), args, only=only)
+    return evaluate_gaits(read_best(run_dir / BEST_FILE), request, only=only)
 
 
 def held_out_summary(evaluations: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:

@@ -5,9 +5,9 @@ input exits 2 naming the file."""
 
 from __future__ import annotations
 
-import argparse
 import base64
 import contextlib
+import dataclasses
 import importlib.util
 import json
 import pickle
@@ -21,7 +21,8 @@ from evolve_fake_env import GAIT_QUALIFIED_ID
 from evolve_testutil import fake_config, requires_real_env
 
 from evolve import cli
-from evolve.commands.evaluate import COLUMNS, evaluate_gaits, read_best
+from evolve.commands import evaluate
+from evolve.commands.evaluate import COLUMNS, HeldOutRequest, evaluate_gaits, read_best
 from evolve.config.errors import ConfigError
 from evolve.config.load import validate_config
 from evolve.evaluation import scenarios
@@ -55,6 +56,54 @@ def k2_run(tmp_path_factory):
         "k2",
         evaluation={"scenarios": 2, "randomize": RANDOMIZE},
     )
+
+
+def test_the_command_line_makes_the_request_its_defaults_say():
+    def parse(*argv):
+        return cli.build_parser(argv).parse_args(argv)
+
+    assert HeldOutRequest.from_args(parse("evaluate", "runs/r")) == HeldOutRequest()
+    assert HeldOutRequest() == HeldOutRequest(
+        courses=("slope1", "slope2"), episodes_per_course=50, seed=0
+    )
+    argv = ["evaluate", "runs/r", "--course", "slope2", "--courses", "3", "--seed", "7"]
+    argv += ["--workers", "4", "--scheduler", "local", "--max-episode-steps", "9"]
+    assert HeldOutRequest.from_args(parse(*argv)) == HeldOutRequest(
+        ("slope2",), 3, 7, workers=4, scheduler="local", max_episode_steps=9
+    )
+    # one type per field, the command line's
+    assert list(evaluate._REQUEST_TYPES) == [f.name for f in dataclasses.fields(HeldOutRequest)]
+
+
+def test_a_request_is_frozen_and_holds_its_courses_as_a_tuple():
+    request = HeldOutRequest(courses=["slope2", "slope1"])
+    assert request.courses == ("slope2", "slope1") and hash(request) == hash(request)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        request.seed = 1
+
+
+def test_a_bad_request_lists_every_wrong_field_in_the_command_lines_words():
+    with pytest.raises(ConfigError) as info:
+        HeldOutRequest(courses="slope1", episodes_per_course=0, seed=True, workers=1000)
+    assert str(info.value) == (
+        "evaluate: 4 errors\n"
+        "  - courses: Input should be a valid tuple (got 'slope1')\n"
+        "  - episodes_per_course: Input should be greater than or equal to 1 (got 0)\n"
+        "  - seed: Input should be a valid integer (got True)\n"
+        "  - workers: Input should be less than or equal to 512 (got 1000)"
+    )
+    with pytest.raises(ConfigError) as info:
+        HeldOutRequest(backend="frob", scheduler="tcp://nowhere", max_episode_steps=0, courses=())
+    assert [str(i) for i in info.value.issues] == [
+        "courses: Tuple should have at least 1 item after validation, not 0 (got ())",
+        "backend: unknown backend 'frob'; allowed: process, dask (got 'frob')",
+        "scheduler: not a scheduler address: allowed [tcp|tls|ws|wss|ucx://]host:port (the port "
+        "is required, 1-65535), e.g. tcp://10.0.0.5:8786, or null / 'local' for a LocalCluster on "
+        "this machine (got 'tcp://nowhere')",
+        "max_episode_steps: Input should be greater than or equal to 1 (got 0)",
+    ]
+    with pytest.raises(ConfigError, match="--course slope1: given 2 times; give each course once"):
+        HeldOutRequest(courses=("slope1", "slope2", "slope1"))
 
 
 def test_the_table_is_computed_from_the_episodes(k2_run, capsys):
@@ -185,17 +234,16 @@ def test_a_policy_is_judged_on_the_same_scenarios_as_the_gaits(real_run):
     from hunter_env.interface.actions import default_action  # the real env's
 
     run_dir = real_run
-    args = argparse.Namespace(
-        courses=2, seed=0, course=None, workers=2, backend="process", scheduler=None,
-        max_episode_steps=2,
-    )  # fmt: skip
+    request = HeldOutRequest(
+        episodes_per_course=2, workers=2, backend="process", max_episode_steps=2
+    )
     # the default gait held as a policy, in physical units and normalized (0): the default's rows
     learning = {"observation_mode": "cycle", "action_mode": "normalized"}
     policies = {
         "held": Policy(Hold(default_action())),
         "zero": Policy(Hold(np.zeros(6, dtype=np.float32)), learning, "zeros"),
     }
-    result = evaluate_gaits(read_best(run_dir), args, only=("default",), policies=policies)
+    result = evaluate_gaits(read_best(run_dir), request, only=("default",), policies=policies)
     rows = {g: [e for e in result["episodes"] if e["gait"] == g] for g in ("default", *policies)}
     assert len(rows["default"]) == 4
     for name in policies:
@@ -334,13 +382,10 @@ def test_an_unknown_policy_algorithm_is_bad_input(k2_run, tmp_path, capsys):
 
 
 def test_a_policy_whose_action_does_not_fit_the_env_is_refused_before_the_episodes(k2_run):
-    args = argparse.Namespace(
-        courses=2, seed=0, course=None, workers=1, backend="process", scheduler=None,
-        max_episode_steps=None,
-    )  # fmt: skip
+    request = HeldOutRequest(episodes_per_course=2, workers=1, backend="process")
     short = {"short": Policy(Hold(np.zeros(3)), source="three numbers")}
     with pytest.raises(ConfigError) as info:
-        evaluate_gaits(read_best(k2_run), args, policies=short)
+        evaluate_gaits(read_best(k2_run), request, policies=short)
     assert str(info.value) == (
         "evaluate: 1 error\n  - policy 'short' (three numbers): its action has shape (3,), "
         f"{fake.QUALIFIED_ID}'s action space (6,)"
