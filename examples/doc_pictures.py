@@ -13,15 +13,13 @@ import argparse
 from pathlib import Path
 
 import gymnasium as gym
-import matplotlib
+import mujoco
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.image import imsave
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-import hunter_env  # noqa: E402, F401 - registers the ids
-from hunter_env.interface.actions import default_action  # noqa: E402
+import hunter_env  # noqa: F401 - registers the ids
+from hunter_env.interface.actions import default_action
 
 #: file -> (course, default-gait steps before the picture, camera azimuth, elevation, distance)
 SCENES = {
@@ -93,16 +91,21 @@ def push_paths() -> dict[float, tuple[np.ndarray, np.ndarray, str]]:
     return out
 
 
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="docs", help="directory for the pictures")
+    return p
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="docs", help="directory for the pictures")
-    args = parser.parse_args(argv)
+    args = parser().parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    plt.imsave(out / "hunter_slope1.png", readme_frames())
+    imsave(out / "hunter_slope1.png", readme_frames())
     for name, (course, steps, az, el, dist) in SCENES.items():
-        plt.imsave(out / name, scene(course, steps, az, el, dist))
-    fig, ax = plt.subplots(figsize=(6.4, 3.2), dpi=100)
+        imsave(out / name, scene(course, steps, az, el, dist))
+    fig = Figure(figsize=(6.4, 3.2), dpi=100)  # no pyplot: no global backend to choose
+    ax = fig.subplots()
     for impulse, (t, y, end) in push_paths().items():
         ax.plot(t, 100 * y, label=f"{impulse:g} N s ({end})")
     ax.axvline(4.0, color="0.6", lw=0.8, ls="--")

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import functools
 import importlib.util
 import statistics
 import time
@@ -36,19 +37,24 @@ import numpy as np
 from numba import types
 
 T = mujoco.mjtTimer
-_LIBC = ctypes.CDLL(None)
-_clock_gettime = _LIBC.clock_gettime
-_clock_gettime.argtypes = [ctypes.c_int, ctypes.c_void_p]
-_clock_gettime.restype = ctypes.c_int
 CLOCK_MONOTONIC = 1
 
 
-@numba.cfunc(types.float64())
-def _now_us():
-    """MuJoCo's timer callback: a monotonic clock in microseconds, called from C."""
-    ts = np.empty(2, np.int64)
-    _clock_gettime(CLOCK_MONOTONIC, ts.ctypes.data)
-    return ts[0] * 1e6 + ts[1] * 1e-3
+@functools.cache
+def timer_callback():
+    """MuJoCo's timer callback (``mjcb_time``): a monotonic clock in microseconds, called from
+    C; compiled when first asked for, not as the module is imported."""
+    clock_gettime = ctypes.CDLL(None).clock_gettime
+    clock_gettime.argtypes = [ctypes.c_int, ctypes.c_void_p]
+    clock_gettime.restype = ctypes.c_int
+
+    @numba.cfunc(types.float64())
+    def now_us():
+        ts = np.empty(2, np.int64)
+        clock_gettime(CLOCK_MONOTONIC, ts.ctypes.data)
+        return ts[0] * 1e6 + ts[1] * 1e-3
+
+    return now_us
 
 
 def hunter(steps: int):
@@ -111,7 +117,7 @@ def profile(name, model, data, ctrls) -> dict:
             mujoco.mj_step(model, data)
         passes.append((time.thread_time() - t0) / len(ctrls) * 1e6)
     mujoco.mj_copyData(data, model, start)
-    mujoco.set_mjcb_time(_now_us.ctypes)
+    mujoco.set_mjcb_time(timer_callback().ctypes)
     counts = np.zeros(3)
     try:
         for c in ctrls:
@@ -142,10 +148,14 @@ def profile(name, model, data, ctrls) -> dict:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=10000, help="physics steps per model")
-    args = parser.parse_args()
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--steps", type=int, default=10000, help="physics steps per model")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     rows = [profile(*m) for m in (hunter(args.steps), ant(args.steps), quadruped(args.steps)) if m]
     keys = list(rows[0])
     print("| " + " | ".join(keys) + " |")
@@ -153,7 +163,8 @@ def main() -> None:
     for row in rows:
         cells = [f"{v:.1f}" if isinstance(v, float) else str(v) for v in row.values()]
         print("| " + " | ".join(cells) + " |")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

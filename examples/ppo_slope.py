@@ -30,13 +30,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-import stable_baselines3
-import torch
 from matplotlib.figure import Figure
-from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.monitor import Monitor
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
 import hunter_env  # noqa: F401 - registers the ids
 from evolve.commands.evaluate import HeldOutRequest, evaluate_gaits, read_best, tables
@@ -83,34 +77,45 @@ def robust_randomization() -> dict:
     return dict(read_config_file(config_path("robust"))["evaluation"]["randomize"])
 
 
+def train_env() -> gym.Env:
+    """One training env: the learning modes, the robust run's randomization."""
+    randomize = {
+        k: tuple(v) if isinstance(v, list) else v for k, v in robust_randomization().items()
+    }
+    return gym.make(ENV_ID, **TRAIN_ENV, **randomize)
+
+
 def make_env(rank: int, monitor_dir: Path):
     """A factory of one training env (for SubprocVecEnv), its episodes logged to a CSV."""
 
     def build():
+        import torch
+        from stable_baselines3.common.monitor import Monitor
+
         torch.set_num_threads(1)
-        randomize = {
-            k: tuple(v) if isinstance(v, list) else v for k, v in robust_randomization().items()
-        }
-        env = gym.make(ENV_ID, **TRAIN_ENV, **randomize)
-        return Monitor(env, str(monitor_dir / f"env{rank}"), info_keywords=INFO_KEYS)
+        return Monitor(train_env(), str(monitor_dir / f"env{rank}"), info_keywords=INFO_KEYS)
 
     return build
 
 
-class WallClock(BaseCallback):
-    """Stops training after ``seconds`` of wall time."""
-
-    def __init__(self, seconds: float) -> None:
-        super().__init__()
-        self.seconds = seconds
-        self.start = time.perf_counter()
-
-    def _on_step(self) -> bool:
-        return time.perf_counter() - self.start < self.seconds
-
-
 def train(args: argparse.Namespace, out: Path) -> tuple[Path, dict]:
     """PPO until the wall-time or step budget; the model file and what the run did."""
+    # the [rl] extra, imported here: the parser and the judge's request import without it
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
+
+    class WallClock(BaseCallback):
+        """Stops training after ``seconds`` of wall time."""
+
+        def __init__(self, seconds: float) -> None:
+            super().__init__()
+            self.seconds = seconds
+            self.start = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            return time.perf_counter() - self.start < self.seconds
+
     monitor_dir = out / "monitor"
     monitor_dir.mkdir(parents=True, exist_ok=True)
     venv = SubprocVecEnv([make_env(i, monitor_dir) for i in range(args.envs)])
@@ -173,19 +178,33 @@ def plot_learning_curve(data: dict[str, np.ndarray], path: Path, window: int = 5
     fig.savefig(path, dpi=110)
 
 
+def held_out_request(args: argparse.Namespace) -> HeldOutRequest:
+    """The judge's held-out test: ``--episodes`` variants of slope 1 and slope 2 (``evolve
+    evaluate --seed 0``'s), on ``--envs`` worker processes."""
+    return HeldOutRequest(episodes_per_course=args.episodes, workers=args.envs, backend="process")
+
+
 def judge(args: argparse.Namespace, model: Path) -> dict:
     """``evolve evaluate``'s held-out test of the GA's best (its best and the default gait) and
     the PPO policy, on the same scenarios."""
-    held_out = HeldOutRequest(
-        episodes_per_course=args.episodes, workers=args.envs, backend="process"
-    )
     policy = Policy(SB3Policy(model), POLICY_ENV, str(model))
     return evaluate_gaits(
-        read_best(Path(args.best)), held_out, only=("best", "default"), policies={"ppo": policy}
+        read_best(Path(args.best)),
+        held_out_request(args),
+        only=("best", "default"),
+        policies={"ppo": policy},
     )
 
 
-def main() -> None:
+def rl_versions() -> dict[str, str]:
+    """The versions of the [rl] extra's packages."""
+    import stable_baselines3
+    import torch
+
+    return {"stable-baselines3": stable_baselines3.__version__, "torch": torch.__version__}
+
+
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="runs/ppo", help="output directory")
     p.add_argument("--minutes", type=float, default=30.0, help="training wall-time budget")
@@ -195,7 +214,14 @@ def main() -> None:
     p.add_argument("--best", required=True, help="the GA's robust best.json (evolve run robust)")
     p.add_argument("--episodes", type=int, default=30, help="held-out variants per course")
     p.add_argument("--skip-training", action="store_true", help="judge out/model.zip again")
-    args = p.parse_args()
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    import torch
+
+    args = parser().parse_args(argv)
+    held_out_request(args)  # a bad --episodes or --envs fails now, not after the training
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
@@ -210,11 +236,7 @@ def main() -> None:
             "cpu": cpu_model(),
             "cpu_count": os.cpu_count(),
             "load_average": os.getloadavg(),
-            "versions": {
-                **versions(),
-                "stable-baselines3": stable_baselines3.__version__,
-                "torch": torch.__version__,
-            },
+            "versions": {**versions(), **rl_versions()},
         }
         run_file.write_text(json.dumps(record, indent=2))
     data = episodes(out / "monitor")
@@ -229,7 +251,8 @@ def main() -> None:
     (out / "table.md").write_text(table)
     print(json.dumps({k: v for k, v in record.items() if k != "settings"}, indent=1))
     print(table)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
