@@ -1,7 +1,7 @@
 """evolve: a DEAP genetic algorithm that tunes the gait of a Gymnasium env (the ``evolve`` command).
 
 One subpackage per tier; a module imports only from its own tier or the tiers below it, and the
-imports have no cycle, function-local ones included (tests/evolve/test_evolve_structure.py):
+imports have no cycle, function-local ones included (tests/evolve/test_structure.py):
 
     ``cli``         the subcommands, registered explicitly; parsing and dispatch only
     paper/          the reproduction of the paper (``evolve reproduce``)

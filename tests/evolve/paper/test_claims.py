@@ -131,7 +131,7 @@ def test_the_claims_section_is_a_markdown_table_of_every_claim():
 
 def test_the_documented_rules_carry_the_thresholds_of_the_code():
     # docs/paper.md restates the rules for readers: this catches a threshold changed on one side
-    doc = (Path(__file__).resolve().parents[2] / "docs" / "paper.md").read_text()
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "paper.md").read_text()
 
     def frac(x: float) -> str:
         return str(Fraction(x).limit_denominator(10))
