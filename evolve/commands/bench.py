@@ -1,8 +1,9 @@
 """``evolve bench``: how fast the product is on this machine, measured side by side in one run.
 
-    evolve bench [--json] [--seconds S] [--evals N]
+    evolve bench [--json] [--seconds S] [--evals N] [--rounds R]
 
-The raw, env and limit measurements alternate over ``ROUNDS`` rounds, and so do the 1- and
+The raw, env and limit measurements alternate over ``--rounds`` rounds (default :data:`ROUNDS`),
+and so do the 1- and
 2-worker evaluations with the one- and two-process replays; every figure is the median of its
 rounds and every ratio (:data:`RATIOS`) the median of its rounds' ratios, so a burst of load from
 elsewhere on a shared machine hits both sides of each. ``spread`` gives each ratio's median, min,
@@ -44,9 +45,12 @@ from hunter_env.interface.actions import default_action
 from hunter_env.tools import timing
 from hunter_env.world.model import build_model
 
+#: the bench's rounds (``--rounds``): each interleaves both sides of every ratio once
 ROUNDS = 3
-#: the ratios of the bench, each the median of ROUNDS interleaved samples (their spread in the
-#: JSON's "spread")
+#: --rounds at most: each round is at least a dozen episodes and three worker pools' start-ups
+MAX_ROUNDS = 100
+#: the ratios of the bench, each the median of its rounds' interleaved samples (their spread in
+#: the JSON's "spread")
 RATIOS = (
     "ratio",
     "limit_ratio",
@@ -239,10 +243,10 @@ WORLD = (
 SCENARIOS = 4
 #: the config whose run the bench projects, as shipped with evolve (evolve/config/bundled.py)
 YAW_CONFIG = "yaw.yaml"
-#: --evals at most: each is a full episode (about a second of a core), run ROUNDS times on 1 and
+#: --evals at most: each is a full episode (about a second of a core), run once a round on 1 and
 #: on 2 workers, and the genomes are drawn as one array first
 MAX_EVALS = 1000
-#: --seconds at most: each of ROUNDS rounds runs five measurements of seconds / ROUNDS
+#: --seconds at most: each of the rounds runs five measurements of seconds / rounds
 MAX_SECONDS = 600.0
 
 
@@ -375,16 +379,19 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-#: the measurements of a bench, for its progress line: ROUNDS x (raw, env, limit, split and loop,
-#: the world's limit and loop)
-#: and ROUNDS x (1 worker, 2 workers, parallel limit), then the scenarios and the compilations
-MEASUREMENTS = 5 * ROUNDS + 3 * ROUNDS + 2
+def measurements(rounds: int = ROUNDS) -> int:
+    """The measurements of a bench, for its progress line: per round raw, env, limit, split and
+    loop, the world's limit and loop, then 1 worker, 2 workers, parallel limit; then the
+    compilations and the scenarios."""
+    return 5 * rounds + 3 * rounds + 2
 
 
-def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None) -> dict:
+def run_bench(
+    seconds: float = 6.0, evals: int = 16, meter: Meter | None = None, rounds: int = ROUNDS
+) -> dict:
     """Every figure of the bench, measured in this process (workers for the evals); each ratio
-    from ROUNDS rounds that interleave its two sides. ``meter``: shown the measurements done
-    (of :data:`MEASUREMENTS`)."""
+    from ``rounds`` rounds that interleave its two sides. ``meter``: shown the measurements
+    done (of :func:`measurements`)."""
     done = 0
 
     def measured() -> None:
@@ -398,12 +405,12 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     world_env, world_kwargs = WORLD
     world = timing.Workload(timing.record_episode(world_env, 0, default_action(), world_kwargs))
     samples: dict[str, list[float]] = {k: [] for k in KEYS}
-    for _ in range(ROUNDS):
-        raw = raw_steps_per_s(seconds / ROUNDS)
+    for _ in range(rounds):
+        raw = raw_steps_per_s(seconds / rounds)
         measured()
-        steps, factor = env_rates(seconds / ROUNDS)
+        steps, factor = env_rates(seconds / rounds)
         measured()
-        limit, ratios = limit_rates(workload, seconds / ROUNDS)
+        limit, ratios = limit_rates(workload, seconds / rounds)
         measured()
         samples["raw_steps_per_s"].append(raw)
         samples["env_steps_per_s"].append(steps)
@@ -416,7 +423,7 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
         loop = workload.loop_us()  # None without MuJoCo's C library: the JSON says null
         samples["loop_us"] += [] if loop is None else [loop]
         measured()
-        samples["world_limit_ratio"].extend(limit_rates(world, seconds / ROUNDS)[1])
+        samples["world_limit_ratio"].extend(limit_rates(world, seconds / rounds)[1])
         loop = world.loop_us()
         samples["world_loop_us"] += [] if loop is None else [loop]
         measured()
@@ -424,7 +431,7 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
     world.close()
     spec, genes = bench_genes(evals)
     startups = []
-    for _ in range(ROUNDS):
+    for _ in range(rounds):
         e1, _ = evals_per_s(spec, genes, workers=1)
         measured()
         e2, startup2 = evals_per_s(spec, genes, workers=2)
@@ -433,7 +440,7 @@ def run_bench(seconds: float = 6.0, evals: int = 16, meter: Meter | None = None)
         samples["evals_per_s_1"].append(e1)
         samples["evals_per_s_2"].append(e2)
         samples["speedup"].append(e2 / e1)
-        samples["parallel_limit"].append(parallel_limit_once(recording, seconds / ROUNDS))
+        samples["parallel_limit"].append(parallel_limit_once(recording, seconds / rounds))
         measured()
     samples["parallel_efficiency"], why_not = efficiency(
         samples["speedup"], samples["parallel_limit"]
@@ -480,7 +487,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=argument_type(Annotated[PositiveReal, Field(le=MAX_SECONDS)]),
         default=6.0,
         help="wall seconds for each of the raw, env, replay and two-process replay "
-        f"measurements (default 6, at most {MAX_SECONDS:g})",
+        f"measurements, shared by the rounds (default 6, at most {MAX_SECONDS:g})",
     )
     parser.add_argument(
         "--evals",
@@ -490,11 +497,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "generation of configs/yaw.yaml, at least 2, at most "
         f"{MAX_EVALS}); a quarter of them, 4 scenarios each, for the randomized scenarios",
     )
+    parser.add_argument(
+        "--rounds",
+        type=argument_type(Int(1, MAX_ROUNDS)),
+        default=ROUNDS,
+        help=f"rounds that interleave both sides of each ratio, its samples (default {ROUNDS}, "
+        f"at most {MAX_ROUNDS}); 1 gives each figure once, with no spread to judge it by",
+    )
 
 
 def main(args: argparse.Namespace) -> int:
     """Measure and print; 0 on success (bad arguments are refused by the parser)."""
-    meter = Meter("bench", MEASUREMENTS, "measurements", every_s=5.0)
-    result = run_bench(args.seconds, args.evals, meter)
+    meter = Meter("bench", measurements(args.rounds), "measurements", every_s=5.0)
+    result = run_bench(args.seconds, args.evals, meter, args.rounds)
     output(json.dumps(result) if args.json else format_result(result))
     return 0

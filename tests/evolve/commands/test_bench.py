@@ -10,28 +10,33 @@ import sys
 import pytest
 
 from evolve import cli
+from evolve.commands import bench
 from evolve.commands.bench import (
     KEYS,
     MAX_EVALS,
+    MAX_ROUNDS,
     MAX_SECONDS,
-    MEASUREMENTS,
     RATIOS,
-    ROUNDS,
     efficiency,
     format_result,
+    measurements,
 )
+from hunter_env.tools import timing
 
 
 @pytest.mark.slow
 def test_bench_json_has_the_keys_and_finite_values():
+    # one round (how rounds make each ratio's samples: the next test, on hand-made figures)
+    argv = ["bench", "--json", "--seconds", "0.2", "--evals", "2", "--rounds", "1"]
     out = subprocess.run(
-        [sys.executable, "-m", "evolve.cli", "bench", "--json", "--seconds", "0.6", "--evals", "2"],
+        [sys.executable, "-m", "evolve.cli", *argv],
         capture_output=True,
         text=True,
         timeout=300,
     )
     assert out.returncode == 0, out.stderr
-    assert f"bench: {MEASUREMENTS}/{MEASUREMENTS} measurements  elapsed" in out.stderr  # progress
+    n = measurements(1)
+    assert f"bench: {n}/{n} measurements  elapsed" in out.stderr  # the progress
     result = json.loads(out.stdout)
     assert set(result) == {*KEYS, "parallel_efficiency_reason", "spread", "versions", "cpu"}
     for key in KEYS:
@@ -45,12 +50,63 @@ def test_bench_json_has_the_keys_and_finite_values():
             continue
         spread = result["spread"][key]
         assert spread["min"] <= result[key] == spread["median"] <= spread["max"]
-        assert spread["n"] >= (1 if key == "parallel_efficiency" else ROUNDS)
+        assert spread["n"] >= 1
     # the open-loop replay is MuJoCo alone: the closed loop cannot be much faster than it
     assert result["limit_ratio"] < 1.5
     # an empty cache compiles, a filled one only loads
     assert result["compile_s"] > result["compile_warm_s"]
     assert {"python", "mujoco", "gymnasium", "deap"} <= set(result["versions"])
+
+
+class FakeWorkload:
+    """A recorded episode's workload whose timings are given, not measured."""
+
+    physics_steps = 1000
+
+    def __init__(self, recording) -> None:
+        pass
+
+    def split(self) -> dict[str, float]:
+        return dict.fromkeys(timing.SPLIT_KEYS, 5.0)
+
+    def loop_us(self) -> float:
+        return 7.0
+
+    def close(self) -> None:
+        pass
+
+
+def test_each_ratio_is_the_median_of_its_rounds_and_its_spread_their_range(monkeypatch):
+    """run_bench on hand-made figures, one value per round: the figures, their ratios, the
+    spread of the ratios, and the progress of every measurement."""
+    raw = iter([100.0, 400.0, 200.0])  # per round; env 50 steps/s: ratios 0.5, 0.125, 0.25
+    limits = iter([1.9, 1.2, 2.0])  # the second round's second core was busy
+    evals = iter([(10.0, 1.0), (16.0, 2.0), (10.0, 1.0), (19.0, 2.0), (10.0, 1.0), (18.0, 2.0)])
+    seconds = []
+    monkeypatch.setattr(timing, "record_episode", lambda *args, **kwargs: None)
+    monkeypatch.setattr(timing, "Workload", FakeWorkload)
+    monkeypatch.setattr(bench, "raw_steps_per_s", lambda s: seconds.append(s) or next(raw))
+    monkeypatch.setattr(bench, "env_rates", lambda s: (50.0, 2.0))
+    monkeypatch.setattr(bench, "limit_rates", lambda w, s: (60.0, [0.8, 0.9, 1.0]))
+    monkeypatch.setattr(bench, "bench_genes", lambda n: (None, [[0.0]] * n))
+    monkeypatch.setattr(bench, "evals_per_s", lambda spec, genes, workers: next(evals))
+    monkeypatch.setattr(bench, "parallel_limit_once", lambda recording, s: next(limits))
+    monkeypatch.setattr(bench, "compile_times", lambda: (20.0, 0.5))
+    monkeypatch.setattr(bench, "scenarios_per_s", lambda spec, genes, workers: 30.0)
+    shown = []
+    meter = type("Meter", (), {"update": lambda self, done: shown.append(done)})()
+    result = bench.run_bench(seconds=6.0, evals=4, meter=meter, rounds=3)
+    assert seconds == [2.0, 2.0, 2.0]  # --seconds shared by the rounds
+    assert shown == list(range(1, measurements(3) + 1))
+    assert result["raw_steps_per_s"] == 200.0 and result["ratio"] == 0.25
+    assert result["spread"]["ratio"] == {"median": 0.25, "min": 0.125, "max": 0.5, "n": 3}
+    assert result["spread"]["limit_ratio"] == {"median": 0.9, "min": 0.8, "max": 1.0, "n": 9}
+    assert result["speedup"] == 1.8 and result["spread"]["speedup"]["n"] == 3
+    # the efficiency of the two rounds with a free second core only: 1.6 / 1.9, 1.8 / 2.0
+    assert result["spread"]["parallel_efficiency"]["n"] == 2
+    assert result["parallel_efficiency"] == pytest.approx((1.6 / 1.9 + 0.9) / 2)
+    assert result["compile_s"] == 20.0 and result["loop_us"] == 7.0
+    assert result["yaw_run_projected_s"] == pytest.approx(bench.YAW_EVALUATIONS / 18.0 + 2.0)
 
 
 @pytest.mark.parametrize(
@@ -71,6 +127,15 @@ def test_bench_json_has_the_keys_and_finite_values():
             ["--evals", "1000000000"],
             f"argument --evals: Input should be less than or equal to {MAX_EVALS} "
             "(got '1000000000')",
+        ),
+        (
+            ["--rounds", "0"],
+            "argument --rounds: Input should be greater than or equal to 1 (got '0')",
+        ),
+        (
+            ["--rounds", str(MAX_ROUNDS + 1)],
+            f"argument --rounds: Input should be less than or equal to {MAX_ROUNDS} "
+            f"(got '{MAX_ROUNDS + 1}')",
         ),
     ],
 )
