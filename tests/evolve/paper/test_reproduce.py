@@ -1,4 +1,5 @@
-"""evolve reproduce --quick: every table and figure is written, results.json is all finite."""
+"""evolve reproduce --quick (the quick_report of conftest.py): every table and figure is written,
+results.json is all finite."""
 
 import json
 import math
@@ -8,8 +9,6 @@ import sys
 
 import pytest
 from evolve_testutil import numbers
-
-from evolve.paper.reproduce import SECTIONS
 
 EXPERIMENTS = (
     "yaw",
@@ -23,20 +22,6 @@ EXPERIMENTS = (
     "heldout",
     "convergence",
 )
-
-
-@pytest.fixture(scope="module")
-def quick_report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce") / "report"
-    run = subprocess.run(
-        [sys.executable, "-m", "evolve.cli", "reproduce", "--quick", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert run.returncode == 0, run.stderr[-3000:]
-    assert f"reproduce: {SECTIONS}/{SECTIONS} sections  elapsed" in run.stderr  # the progress
-    return out, run.stdout
 
 
 @pytest.mark.slow

@@ -1,15 +1,14 @@
 """The study of Eq (4)'s weights: Spearman's rank correlation on hand-computed cases (ties
 included), the grid and the pick's rule on hand-made rows, the episode table read back bit for
 bit, real episodes re-scored offline to the env's own terms exactly (any weights, both readings,
-a fall), and ``evolve reproduce --only weights --quick`` writing its table, grid, figure and
-finite results, and re-scoring its own table with ``--episodes`` to the same numbers."""
+a fall), and the quick report's study (``evolve reproduce --quick``) writing its table, grid,
+figure and finite results, and ``--only weights --episodes`` re-scoring its table to the same
+numbers."""
 
 from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from dataclasses import replace
 
 import pytest
@@ -209,18 +208,16 @@ def test_offline_rescoring_gives_the_envs_own_terms_bit_for_bit(
 
 
 # -- the command ---------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def quick_study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("weights") / "study"
-    command = [sys.executable, "-m", "evolve.cli", "reproduce", "--only", "weights", "--quick"]
-    run = subprocess.run([*command, "--out", str(out)], capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr[-3000:]
-    assert "  [weights]: " in run.stderr and "episodes  elapsed" in run.stderr  # the progress
-    return out, run.stdout
+@pytest.fixture
+def quick_study(quick_report):
+    """The weight study of the quick report (conftest.py): the section ``reproduce --only
+    weights --quick`` runs alone (both call exp_weights, and both print the chosen weights
+    last); the ``--only`` path is the next test's."""
+    return quick_report
 
 
 @pytest.mark.slow
-def test_only_weights_quick_writes_the_table_grid_figure_and_finite_results(quick_study):
+def test_the_quick_study_writes_the_table_grid_figure_and_finite_results(quick_study):
     out, stdout = quick_study
     rows = ws.read_episodes(out / ws.EPISODES_FILE)
     assert len(rows) == (2 + sum(ws.QUICK_GENOMES)) * ws.COURSES
