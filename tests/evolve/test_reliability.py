@@ -459,14 +459,6 @@ def test_a_backend_that_cannot_start_leaves_no_directory(tmp_path, capsys, monke
     assert not any((tmp_path / "empty").iterdir())
 
 
-def test_an_unreachable_scheduler_leaves_no_runs_directory(tmp_path):
-    write_config(tmp_path / "c.yaml", fake_config())
-    proc = run_evolve("run", "c.yaml", "--scheduler", "tcp://127.0.0.1:1", cwd=tmp_path)
-    assert proc.returncode == 2, proc.stderr
-    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:1" in proc.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
-
-
 def test_an_out_that_is_a_file_is_not_offered_to_resume(tmp_path, capsys):
     path = write_config(tmp_path / "c.yaml", fake_config())
     code, err = cli_run(capsys, "run", path, "--out", path)

@@ -191,17 +191,17 @@ def free_port() -> int:
 
 
 @requires_dask
-def test_an_unreachable_scheduler_fails_within_seconds_with_exit_2(tmp_path):
+def test_an_unreachable_scheduler_fails_within_seconds_with_exit_2_and_writes_nothing(tmp_path):
     address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
-    path = write_config(tmp_path / "c.yaml", fake_config())
-    out = tmp_path / "out"
+    write_config(tmp_path / "c.yaml", fake_config())
     start = time.monotonic()
-    proc = run_evolve("run", path, "--scheduler", address, "--out", out, timeout=60)
+    proc = run_evolve("run", "c.yaml", "--scheduler", address, cwd=tmp_path, timeout=60)
     elapsed = time.monotonic() - start
     assert proc.returncode == 2, proc.stderr
     assert f"cannot reach the Dask scheduler at {address} within 5 s" in proc.stderr
     assert "Traceback" not in proc.stderr
-    assert not out.exists()  # nothing written
+    # nothing written: no run directory, not even the config's runs/ (output_dir)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
     assert elapsed < 20  # 5 s of connection attempts, plus starting Python
 
 
