@@ -56,15 +56,6 @@ def results_of(run_dir: Path) -> dict:
 
 
 @pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("smoke") / "run"
-    proc = run_evolve("run", SMOKE, "--out", out)
-    assert proc.returncode == 0, proc.stderr
-    (out / "stdout.txt").write_text(proc.stdout)
-    return out
-
-
-@pytest.fixture(scope="module")
 def longer_run(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("longer") / "run"
     proc = run_evolve("run", SMOKE, "--out", out, *LONGER)
@@ -72,7 +63,7 @@ def longer_run(tmp_path_factory) -> Path:
     return out
 
 
-def test_smoke_run_writes_every_output(smoke_run):
+def test_smoke_run_writes_every_output(smoke_run):  # conftest.py's
     out = smoke_run
     for name in (
         "config.yaml",

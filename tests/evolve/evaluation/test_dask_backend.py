@@ -323,15 +323,15 @@ def test_a_process_run_resumed_on_a_running_scheduler_ends_identically(
 # -- the smoke config on the real env -------------------------------------------------------------
 @requires_real_env
 @requires_dask
-def test_smoke_config_gives_the_same_run_on_process_and_dask(tmp_path):
-    runs = {}
-    for backend in ("process", "dask"):
-        out = tmp_path / backend
-        proc = run_evolve("run", SMOKE, "--backend", backend, "--out", out)
-        assert proc.returncode == 0, proc.stderr
-        runs[backend] = results_of(out)
-    assert runs["dask"] == runs["process"]
-    assert [row["gen"] for row in runs["dask"]["logbook"]] == ["1", "2"]
+def test_smoke_config_gives_the_same_run_on_process_and_dask(smoke_run, tmp_path):
+    # smoke_run (conftest.py): the same command on the config's backend, process
+    assert "backend: process" in (smoke_run / "config.yaml").read_text()
+    out = tmp_path / "dask"
+    proc = run_evolve("run", SMOKE, "--backend", "dask", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "backend: dask" in (out / "config.yaml").read_text()
+    assert results_of(out) == results_of(smoke_run)
+    assert [row["gen"] for row in results_of(out)["logbook"]] == ["1", "2"]
 
 
 @requires_real_env
