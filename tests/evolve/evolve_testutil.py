@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import sys
 import threading
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -118,9 +119,22 @@ def spec_for(**kwargs) -> EvalSpec:
     return EvalSpec.from_config(validate_config(fake_config(env={"kwargs": kwargs})))
 
 
+def without_sleep(spec: EvalSpec) -> EvalSpec:
+    """``spec`` with the fake env's ``step_sleep_s`` taken out of its env and its scenarios:
+    the same episodes (the sleep makes a step slow and changes nothing of it,
+    test_fitness.py), without the wait."""
+
+    def awake(kwargs):
+        return {k: v for k, v in kwargs.items() if k != "step_sleep_s"}
+
+    scenarios = tuple(replace(sc, env_kwargs=awake(sc.env_kwargs)) for sc in spec.scenarios)
+    return replace(spec, env_kwargs=awake(spec.env_kwargs), scenarios=scenarios)
+
+
 def reference(spec, genomes) -> list[float]:
-    """Fitnesses evaluated in this process, one by one."""
-    return [evaluate(spec, g).fitness for g in genomes]
+    """Fitnesses evaluated in this process, one by one (without the fake env's sleep: a
+    backend's test waits for its workers, not for this)."""
+    return [evaluate(without_sleep(spec), g).fitness for g in genomes]
 
 
 def process_worker_pids(backend) -> list[int]:

@@ -9,7 +9,7 @@ from dataclasses import replace
 import evolve_fake_env as fake
 import numpy as np
 import pytest
-from evolve_testutil import fake_config, requires_real_env
+from evolve_testutil import fake_config, requires_real_env, without_sleep
 
 from evolve.config.load import validate_config
 from evolve.evaluation import fitness, workers
@@ -88,6 +88,22 @@ def test_same_genes_same_fitness_in_any_order_and_reset_seed_is_the_runs():
     other_seed = replace(spec, scenarios=(replace(scenario, reset_seed=spec.reset_seed + 1),))
     assert evaluate(other_seed, GENES).fitness != forward[1]  # the noise follows the reset seed
     assert spec_for(seed=3).reset_seed == spec.reset_seed != spec_for(seed=4).reset_seed
+
+
+def test_the_fake_envs_sleep_slows_an_episode_and_changes_nothing_of_it():
+    # what lets the backend tests' in-process reference (evolve_testutil.reference) skip it
+    slow = spec_for(env={"kwargs": {"step_sleep_s": 0.01, "noise": 0.3}})
+    awake = without_sleep(slow)
+    assert "step_sleep_s" not in awake.env_kwargs
+    assert all("step_sleep_s" not in sc.env_kwargs for sc in awake.scenarios)
+    assert replace(awake, env_kwargs=slow.env_kwargs, scenarios=slow.scenarios) == slow
+    for genes in (GENES, [0.07, 0.035, 0.441, 0.115]):
+        a, b = evaluate(slow, genes), evaluate(awake, genes)
+        assert (a.fitness, a.status, a.steps) == (b.fitness, b.status, b.steps)
+        instance = {"env_instance"}  # the fake env's count of the envs built, not a result
+        assert {k: v for k, v in a.score.items() if k not in instance} == {
+            k: v for k, v in b.score.items() if k not in instance
+        }
 
 
 def test_a_process_builds_its_env_once_per_spec():
