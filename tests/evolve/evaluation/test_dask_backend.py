@@ -191,17 +191,17 @@ def free_port() -> int:
 
 
 @requires_dask
-def test_an_unreachable_scheduler_fails_within_seconds_with_exit_2(tmp_path):
+def test_an_unreachable_scheduler_fails_within_seconds_with_exit_2_and_writes_nothing(tmp_path):
     address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
-    path = write_config(tmp_path / "c.yaml", fake_config())
-    out = tmp_path / "out"
+    write_config(tmp_path / "c.yaml", fake_config())
     start = time.monotonic()
-    proc = run_evolve("run", path, "--scheduler", address, "--out", out, timeout=60)
+    proc = run_evolve("run", "c.yaml", "--scheduler", address, cwd=tmp_path, timeout=60)
     elapsed = time.monotonic() - start
     assert proc.returncode == 2, proc.stderr
     assert f"cannot reach the Dask scheduler at {address} within 5 s" in proc.stderr
     assert "Traceback" not in proc.stderr
-    assert not out.exists()  # nothing written
+    # nothing written: no run directory, not even the config's runs/ (output_dir)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
     assert elapsed < 20  # 5 s of connection attempts, plus starting Python
 
 
@@ -323,15 +323,15 @@ def test_a_process_run_resumed_on_a_running_scheduler_ends_identically(
 # -- the smoke config on the real env -------------------------------------------------------------
 @requires_real_env
 @requires_dask
-def test_smoke_config_gives_the_same_run_on_process_and_dask(tmp_path):
-    runs = {}
-    for backend in ("process", "dask"):
-        out = tmp_path / backend
-        proc = run_evolve("run", SMOKE, "--backend", backend, "--out", out)
-        assert proc.returncode == 0, proc.stderr
-        runs[backend] = results_of(out)
-    assert runs["dask"] == runs["process"]
-    assert [row["gen"] for row in runs["dask"]["logbook"]] == ["1", "2"]
+def test_smoke_config_gives_the_same_run_on_process_and_dask(smoke_run, tmp_path):
+    # smoke_run (conftest.py): the same command on the config's backend, process
+    assert "backend: process" in (smoke_run / "config.yaml").read_text()
+    out = tmp_path / "dask"
+    proc = run_evolve("run", SMOKE, "--backend", "dask", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "backend: dask" in (out / "config.yaml").read_text()
+    assert results_of(out) == results_of(smoke_run)
+    assert [row["gen"] for row in results_of(out)["logbook"]] == ["1", "2"]
 
 
 @requires_real_env
