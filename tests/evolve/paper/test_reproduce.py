@@ -11,7 +11,6 @@ import pytest
 from evolve_testutil import numbers
 
 from evolve import cli
-from evolve.paper.reproduce import SECTIONS
 
 EXPERIMENTS = (
     "yaw",
