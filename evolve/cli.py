@@ -6,6 +6,7 @@
     evolve replay RUN_DIR|best.json [--course NAME] [--video FILE [--fps N]] [--viewer]
     evolve show RUN_DIR
     evolve evaluate RUN_DIR|best.json [--courses N] [--seed S] [--course C ...] [--json]
+    evolve frontier [GAIT ...] --out DIR [--families A,B] [--episodes N] [--quick] [...]
     evolve bench [...]
     evolve reproduce [...]
 
