@@ -63,8 +63,19 @@ def _interrupted(run_dir: Path) -> int:
     return EXIT_INTERRUPTED
 
 
-def _finished(run_dir: Path, state: GAState, config: RunConfig) -> None:
-    """Draw the fitness figure (the GA core draws none) and print the best individual."""
+def _finished(run_dir: Path, state: GAState, config: RunConfig) -> int:
+    """Draw the fitness figure (the GA core draws none) and print the best individual; an
+    interrupt meanwhile (the last generation done and checkpointed) says how to finish: resume
+    draws and prints again."""
+    try:
+        _report_best(run_dir, state, config)
+    except KeyboardInterrupt:
+        return _interrupted(run_dir)
+    return EXIT_OK
+
+
+def _report_best(run_dir: Path, state: GAState, config: RunConfig) -> None:
+    """The fitness figure and the best individual, printed."""
     plot_fitness(list(state.logbook), Path(run_dir) / FITNESS_FIGURE, config.fitness)
     best = state.hall_of_fame[0]
     genes = ", ".join(f"{n} {v:.6g}" for n, v in zip(config.gene_names, best, strict=True))
@@ -178,8 +189,7 @@ def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
             if not started:
                 raise
             return _interrupted(run_dir)
-        _finished(run_dir, state, config)
-    return EXIT_OK
+        return _finished(run_dir, state, config)
 
 
 def resume_command(args: argparse.Namespace) -> int:
@@ -211,8 +221,7 @@ def _resume_locked(args: argparse.Namespace) -> int:
                     state = run.resume(point, spec, backend=engine)
         except KeyboardInterrupt:
             return _interrupted(point.run_dir)
-    _finished(point.run_dir, state, config)
-    return EXIT_OK
+    return _finished(point.run_dir, state, config)
 
 
 def _warn(run_dir: Path, notes: Sequence[str]) -> None:
@@ -243,8 +252,7 @@ def _start_again(none_yet: NoCheckpointYet) -> int:
                 state = run.start(load_run_config(run_dir), run_dir, spec, backend=engine)
         except KeyboardInterrupt:
             return _interrupted(run_dir)
-    _finished(run_dir, state, config)
-    return EXIT_OK
+    return _finished(run_dir, state, config)
 
 
 def replay_command(args: argparse.Namespace) -> int:

@@ -16,6 +16,7 @@ import signal
 import subprocess
 import threading
 import time
+import types
 from pathlib import Path
 
 import pytest
@@ -385,8 +386,11 @@ def test_sigterm_stops_any_command_as_ctrl_c_does(smoke_run, tmp_path):
 
 def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):
     out = tmp_path / "run"
+    # 12 generations: a fast machine finishes 4 within the 0.2 s below, and the signal then
+    # finds the run done
+    longest = (*LONGER, "--set", "ga.generations=12")
     proc = subprocess.Popen(
-        evolve_command() + ["run", str(SMOKE), "--out", str(out), *LONGER],
+        evolve_command() + ["run", str(SMOKE), "--out", str(out), *longest],
         cwd=REPO,
         env=subprocess_env(),
         stdout=subprocess.PIPE,
@@ -410,7 +414,7 @@ def test_sigterm_stops_the_run_cleanly_and_it_resumes(tmp_path):
     assert workers and not any(_alive(w) for w in workers)
     resumed = run_evolve("resume", out)
     assert resumed.returncode == 0, resumed.stderr
-    assert len(list(csv.DictReader((out / "logbook.csv").open()))) == 4
+    assert len(list(csv.DictReader((out / "logbook.csv").open()))) == 12
 
 
 class Touch:
@@ -478,3 +482,19 @@ def test_replay_in_the_viewer_without_a_display_exits_2_with_advice(smoke_run):
         "WAYLAND_DISPLAY is set); run where a display is (or under xvfb-run), or write a video "
         "instead: --video FILE.mp4",
     ]
+
+
+def test_an_interrupt_while_the_finished_run_reports_says_how_to_finish(
+    smoke_run, monkeypatch, capsys
+):
+    """The last generation done and checkpointed, Ctrl-C or SIGTERM while the figure is drawn:
+    exit 130 and the resume command (which draws and prints again), not a bare "interrupted"."""
+    from evolve.commands import runs
+
+    def interrupted(*_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runs, "_report_best", interrupted)
+    state = types.SimpleNamespace()
+    assert runs._finished(smoke_run, state, None) == 130
+    assert f"continue with: evolve resume {smoke_run}" in capsys.readouterr().err

@@ -186,7 +186,15 @@ def test_progress_terms_on_hand_made_inputs():
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "gait, kwargs, ending",
-    [(default_action, {}, "is_success"), (paper_action, {"impedance": False}, "fell")],
+    [
+        (default_action, {}, "is_success"),
+        # a 60 N s push on the run-up topples it under every MuJoCo release tried
+        (
+            default_action,
+            {"pushes": [{"impulse_n_s": 60.0, "direction_deg": 90.0, "time_s": 3.0}]},
+            "fell",
+        ),
+    ],
 )
 def test_the_terms_add_up_to_the_reward(gait, kwargs, ending):
     env = gym.make("HunterSlope-v1", observation_mode="cycle", reward_mode="progress", **kwargs)

@@ -69,10 +69,13 @@ def test_the_paper_reading_gives_the_recorded_numbers(i, engine_regression):
     engine_regression.check(outcome | score, f"paper_episode_{i}")
 
 
-#: on slope 1 from reset seed 0: the default gait with all controls reaches the goal; the paper's
-#: gait without impedance control (Fig 13a's setting) falls
+#: on slope 1 from reset seed 0: the default gait with all controls reaches the goal; a 60 N s
+#: push to the left on the run-up topples it within half a second, under every MuJoCo release
+#: tried (4.0.1, 4.2.0). The paper's gait without impedance (Fig 13a's setting), the fall of
+#: before, stalls at the slope's foot under 4.2.0 before it falls, which the stall rule ends.
+PUSHED = [{"impulse_n_s": 60.0, "direction_deg": 90.0, "time_s": 3.0}]
 FINISH = ("default", {})
-FALL = ("paper", {"impedance": False})
+FALL = ("default", {"pushes": PUSHED})
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.05])

@@ -60,9 +60,12 @@ def test_a_gait_phase_is_a_time_of_the_episodes_period():
 
 
 def test_a_push_gives_the_robot_its_momentum():
-    # on (nearly) frictionless ground nothing else pushes sideways: the robot's momentum along the
-    # push gains the impulse, as Newton says
-    sim = HunterSim(SimConfig(course="flat", contact=ContactParams(friction=1e-6)))
+    # on nearly frictionless ground (mu 1e-3) nothing else pushes sideways but a friction force
+    # of at most mu m g: the robot's momentum along the push gains the impulse less at most
+    # mu m g over the push, as Newton says (mu 1e-6, tried first, is not a contact MuJoCo 4.2.0
+    # solves well: the trunk bounces)
+    mu = 1e-3
+    sim = HunterSim(SimConfig(course="flat", contact=ContactParams(friction=mu)))
     task = TrotTask()
     sim.add_listener(task)
     task.initialize_episode(sim)
@@ -82,5 +85,6 @@ def test_a_push_gives_the_robot_its_momentum():
     sim.set_pushes((p,))  # counted from now
     loop.run(sim, p.steps, task)
     gained = momentum() - before
-    assert gained[1] == pytest.approx(impulse, rel=1e-4)
-    assert abs(gained[0]) < 1e-4 * impulse
+    friction_bound = mu * mass * 9.81 * p.steps * dt
+    assert impulse - friction_bound <= gained[1] <= impulse + 1e-6
+    assert abs(gained[0]) <= friction_bound
