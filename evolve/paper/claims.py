@@ -208,6 +208,12 @@ def table2_pitch(r: Mapping[str, Any]) -> Claim:
     )
 
 
+def relative_change(less: float) -> str:
+    """A reduction as words: 0.19 -> "19 % less", -0.19 -> "19 % more" (with the
+    compensation than without it)."""
+    return f"{100 * abs(less):.0f} % {'less' if less >= 0.0 else 'more'}"
+
+
 def fig10_compensation(r: Mapping[str, Any]) -> Claim:
     w, wo = r["fig10"][WITH_COMPENSATION], r["fig10"][WITHOUT_COMPENSATION]
     less_slip = 1.0 - w["slip_per_stance_m"] / wo["slip_per_stance_m"]
@@ -216,9 +222,9 @@ def fig10_compensation(r: Mapping[str, Any]) -> Claim:
         "Fig 10: the foot-height compensation reduces slip at touchdown",
         decide(less_slip >= SLIP_LESS, max(less_slip, less_acc) >= PARTLY_LESS),
         f"slip per stance {w['slip_per_stance_m'] * 1e3:.2f} vs "
-        f"{wo['slip_per_stance_m'] * 1e3:.2f} mm ({100 * less_slip:+.0f} % less); peak |a_x| "
-        f"{w['peak_acc_m_s2']:.1f} vs {wo['peak_acc_m_s2']:.1f} m/s^2 ({100 * less_acc:+.0f} % "
-        f"less); a {100 * SLIP_LESS:.0f} % reduction of slip counts",
+        f"{wo['slip_per_stance_m'] * 1e3:.2f} mm ({relative_change(less_slip)}); peak |a_x| "
+        f"{w['peak_acc_m_s2']:.1f} vs {wo['peak_acc_m_s2']:.1f} m/s^2 "
+        f"({relative_change(less_acc)}); a {100 * SLIP_LESS:.0f} % reduction of slip counts",
     )
 
 

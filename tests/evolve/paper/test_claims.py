@@ -197,3 +197,9 @@ def test_held_out_fig5_rule_on_both_sides_of_its_thresholds():
     assert judge(_held_out((70.0, 70.0), (80.0, 82.0))).verdict == C.NOT_REPRODUCED
     numbers = judge(_held_out((90.0, 92.0), (80.0, 82.0))).numbers
     assert "slope1: 90 % (default 80 %, yaw-tuned 50 %)" in numbers
+
+
+def test_a_reduction_reads_as_less_and_an_increase_as_more():
+    assert C.relative_change(0.19) == "19 % less"
+    assert C.relative_change(-0.19) == "19 % more"
+    assert C.relative_change(0.0) == "0 % less"
