@@ -33,7 +33,7 @@ from hunter_env.compiled import native
 from hunter_env.compiled.jit import jit
 from hunter_env.control.kernel import control_step
 from hunter_env.sim.pushes import apply_pushes
-from hunter_env.sim.sensors import Summary, read_trunk, summarize
+from hunter_env.sim.sensors import R_ROLL_RATE, R_VY, Summary, read_trunk, summarize
 from hunter_env.sim.simulation import HunterSim
 from hunter_env.task.trot import EVENTS, TrotTask, task_sample
 
@@ -64,7 +64,7 @@ def run_episode_steps(n, mj_step, physics, t_s, sim, task, tracker, summary):
     for i in range(n):
         control_step(
             c.prm, c.state, c.report, readout[0], readout[1], readout[2], force, sim.ctrl,
-            readout[7], readout[8],
+            readout[R_ROLL_RATE], readout[R_VY],
         )  # fmt: skip
         apply_pushes(sim.pushes)
         for _ in range(physics.nsub):
