@@ -130,6 +130,8 @@ class TrotTask:
         self.goal_x = math.nan
         #: the course distance (m) of the start: distances are counted from there
         self.start_distance = math.nan
+        #: the course distance (m) from the start to the goal
+        self.goal_distance = math.nan
         #: the event after the last control step (None: the episode goes on)
         self.last_event: str | None = None
         #: a FELL event happened since the episode started: the score is read at the fall
@@ -165,6 +167,7 @@ class TrotTask:
         self.course = sim.course
         self.goal_x = self.course.goal_x
         self.start_distance = float(self.course.arc_length(self.start_x))
+        self.goal_distance = float(self.course.arc_length(self.goal_x)) - self.start_distance
         constants = np.zeros(CONSTANTS.size)
         constants[K_START], constants[K_GOAL] = self.start_distance, self.goal_x
         constants[K_FALL_HEIGHT], constants[K_FALL_ANGLE] = FALL_HEIGHT_M, FALL_ANGLE_RAD
@@ -223,7 +226,7 @@ class TrotTask:
     def progress(self, distance_m: float) -> float:
         """The share of the start's distance to the goal that ``distance_m`` (along the course
         since the start) covers, in [0, 1]."""
-        to_go = self.course.arc_length(self.goal_x) - self.start_distance
+        to_go = self.goal_distance
         return min(1.0, max(0.0, distance_m / to_go)) if to_go > 0.0 else 1.0
 
     def breakdown(self) -> dict[str, float]:
