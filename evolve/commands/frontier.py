@@ -20,7 +20,7 @@ import argparse
 import json
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +29,7 @@ from evolve.commands.plots import plot_ladder
 from evolve.commands.tables import format_table
 from evolve.config import bundled
 from evolve.config.errors import EXIT_OK, ConfigError
+from evolve.config.load import backend_fields
 from evolve.config.schema import Workers, scheduler_argument
 from evolve.config.validation import Int, argument_type
 from evolve.evaluation import backends, batch
@@ -123,7 +124,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--quick", action="store_true", help="two levels per family, 2 episodes each (a check)"
     )
     p.add_argument("--workers", type=argument_type(Workers), metavar="W", help="default 2")
-    p.add_argument("--backend", choices=tuple(backends.BACKENDS), default="process")
+    p.add_argument("--backend", choices=tuple(backends.BACKENDS), help="default: process")
     p.add_argument(
         "--scheduler",
         type=scheduler_argument,
@@ -201,17 +202,17 @@ def resolve_gaits(words: Sequence[str], policies: Mapping[str, Policy]) -> list[
     for g in gaits:
         seen[g.name] = seen.get(g.name, 0) + 1
         name = g.name if seen[g.name] == 1 else f"{g.name}#{seen[g.name]}"
-        out.append(Gait(name, g.action, g.options, g.env_kwargs, g.env_id, g.source))
+        out.append(replace(g, name=name))
     return out
 
 
 # -- the run ---------------------------------------------------------------------------------------
 def level_items(gait: Gait, family: fr.Family, level: float, seeds: Sequence[int]) -> list:
     """The episodes of one gait at one level: (action, scenario, options) items."""
+    label = f"{family.name} {fr.level_label(family.unit, level, family.describe)}"
     items = []
     for episode, seed in enumerate(seeds):
         kwargs = fr.scenario_kwargs(family, level, episode, gait.env_kwargs)
-        label = f"{family.name} {fr.level_label(family.unit, level, family.describe)}"
         scenario = Scenario(gait.env_id, kwargs, None, int(seed), label)
         items.append((gait.action, scenario, gait.options))
     return items
@@ -249,11 +250,10 @@ def run_frontier(gaits: Sequence[Gait], request: FrontierRequest, progress=None)
             todo = [(key, lad.next_level()) for key, lad in ladders.items() if not lad.stopped]
             if not todo:
                 break
-            items, owners = [], []
-            for (gait, _), level in todo:
-                lad = ladders[(gait, _)]
-                items += level_items(by_name[gait], lad.family, lad.family.levels[level], seeds)
-                owners.append(((gait, _), level))
+            items = []
+            for key, level in todo:  # key: (gait, family)
+                family = ladders[key].family
+                items += level_items(by_name[key[0]], family, family.levels[level], seeds)
             before = done
 
             def chunk(k: int, before: int = before) -> None:
@@ -262,7 +262,7 @@ def run_frontier(gaits: Sequence[Gait], request: FrontierRequest, progress=None)
             results = batch.run_episodes(engine, spec, items, chunk if progress else None)
             done += len(results)
             n = request.episodes
-            for i, (key, level) in enumerate(owners):
+            for i, (key, level) in enumerate(todo):
                 part = results[i * n : (i + 1) * n]
                 ladders[key].record(level, [outcome(r.status, r.score) for r in part])
             meter.total = done + remaining()
@@ -360,14 +360,15 @@ def write_outputs(result: Mapping[str, Any], out: Path) -> list[Path]:
 
 
 def main(args: argparse.Namespace) -> int:
+    fields = backend_fields(args.backend, args.scheduler)  # evaluate's rule: a scheduler is dask
     request = FrontierRequest(
         families=family_names(args.families),
         episodes=args.episodes or (QUICK_EPISODES if args.quick else DEFAULT_EPISODES),
         seed=args.seed,
         quick=args.quick,
         workers=args.workers or 2,
-        backend="dask" if args.scheduler else args.backend,
-        scheduler=args.scheduler,
+        backend=fields["backend"] or "process",
+        scheduler=fields["scheduler"],
     )
     out = Path(args.out)
     check_writable(out)  # before the episodes: a read-only or full --out fails now

@@ -154,3 +154,10 @@ def test_the_hard_config_validates_against_the_env():
     config = load_config(REPO / "configs" / "hard.yaml", probe=True)
     assert config.fitness == "S_finish" and len(config.evaluation.variants) == 10
     assert config.evaluation.scenarios == 10 and config.env.kwargs == {"lateral_balance": True}
+
+
+def test_a_scheduler_with_the_process_backend_is_refused_as_evaluate_refuses_it(tmp_path, capsys):
+    argv = ["frontier", "--backend", "process", "--scheduler", "tcp://10.0.0.5:8786"]
+    assert cli.main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "--scheduler is an option of the dask backend, not of --backend process" in err
