@@ -82,6 +82,17 @@ def _push(level: float, episode: int) -> dict[str, Any]:
     return {"course": "flat", "pushes": [push] if level > 0 else None}
 
 
+def _cross_slope(name: str, base: str, describe: str) -> Family:
+    """A cross-slope family: ``base`` (a named profile) tilted sideways by 0-20 deg."""
+    return Family(
+        name,
+        "deg",
+        (0.0, 2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0),
+        lambda a, _: {"course": {"kind": "cross_slope", "lateral_deg": a, "base": base}},
+        describe=describe,
+    )
+
+
 #: the default families, in the order they are reported
 FAMILIES: dict[str, Family] = {
     f.name: f
@@ -123,20 +134,12 @@ FAMILIES: dict[str, Family] = {
             lambda h, _: {"course": {"kind": "stairs", "rise_m": h / 100.0, "count": 1}},
             describe="a single step up of the level, 1.5 m after the start",
         ),
-        Family(
+        _cross_slope(
             "cross_slope",
-            "deg",
-            (0.0, 2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0),
-            lambda a, _: {"course": {"kind": "cross_slope", "lateral_deg": a, "base": "flat"}},
-            describe="flat ground tilted sideways (rising to the robot's left) by the level",
+            "flat",
+            "flat ground tilted sideways (rising to the robot's left) by the level",
         ),
-        Family(
-            "cross_slope_slope1",
-            "deg",
-            (0.0, 2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0),
-            lambda a, _: {"course": {"kind": "cross_slope", "lateral_deg": a, "base": "slope1"}},
-            describe="slope 1 tilted sideways by the level",
-        ),
+        _cross_slope("cross_slope_slope1", "slope1", "slope 1 tilted sideways by the level"),
         Family(
             "push",
             "N s",
@@ -206,16 +209,25 @@ class Ladder:
     """One gait's ladder in one family: the episodes run at each level so far."""
 
     family: Family
+    #: episodes run per level (0: not run)
     n: list[int] = field(default_factory=list)
-    reached: list[int] = field(default_factory=list)
-    fell: list[int] = field(default_factory=list)
     #: every outcome's count per level (evolve/evaluation/scenarios.py's OUTCOMES)
     outcomes: dict[str, list[int]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         k = len(self.family.levels)
-        self.n, self.reached, self.fell = [0] * k, [0] * k, [0] * k
+        self.n = [0] * k
         self.outcomes = {name: [0] * k for name in OUTCOMES}
+
+    @property
+    def reached(self) -> list[int]:
+        """Episodes that reached the end, per level."""
+        return self.outcomes["reached_end"]
+
+    @property
+    def fell(self) -> list[int]:
+        """Episodes that fell, per level."""
+        return self.outcomes["fell"]
 
     @property
     def done(self) -> int:
@@ -237,8 +249,6 @@ class Ladder:
     def record(self, level: int, outcomes: Sequence[str]) -> None:
         """A level's episodes, by outcome (evolve/evaluation/scenarios.py's names)."""
         self.n[level] = len(outcomes)
-        self.reached[level] = sum(o == "reached_end" for o in outcomes)
-        self.fell[level] = sum(o == "fell" for o in outcomes)
         for name in self.outcomes:
             self.outcomes[name][level] = sum(o == name for o in outcomes)
 
