@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from hunter_env.control import balance
+from hunter_env.control import kernel as kn
 from hunter_env.control.gait import ControlSwitches, GaitParams, TrotController
 from hunter_env.control.kinematics import leg_fk
 
@@ -88,8 +89,10 @@ def run(ctrl, seconds, dt=0.004, roll=0.0, vy=0.0):
     feet_y, feet_z, swing = [], [], []
     for _ in range(round(seconds / dt)):
         ctrl.step(dt, roll, 0.0, 0.0, np.zeros(4), None, 0.0, vy)
-        x, y, z = ctrl.state.feet_xyz
-        feet_y.append(y), feet_z.append(z), swing.append(ctrl.state.in_swing)
+        _, y, z = ctrl.state.feet_xyz
+        feet_y.append(y)
+        feet_z.append(z)
+        swing.append(ctrl.state.in_swing)
     return np.array(feet_y), np.array(feet_z), np.array(swing)
 
 
@@ -113,16 +116,10 @@ def test_a_roll_shortens_the_legs_on_the_high_side_by_kz_roll():
     _, z_on, _ = run(on, 2.0, roll=roll)
     _, z_off, _ = run(off, 2.0, roll=roll)
     side = np.array([1.0, -1.0, 1.0, -1.0])
-    tilt = on.compiled_arrays(0.004).state[balance_tilt_slot()]
+    tilt = on.compiled_arrays(0.004).state[kn.S_TILT]
     y = np.abs(np.array(on.state.feet_xyz[1]))
     want = side * (y * math.tan(tilt) + params.level_roll_gain_m_per_rad * roll)
     np.testing.assert_allclose(z_on[-1] - z_off[-1], want, atol=1e-12)
-
-
-def balance_tilt_slot():
-    from hunter_env.control import kernel
-
-    return kernel.S_TILT
 
 
 def test_switched_off_the_gains_change_nothing_bit_for_bit():
