@@ -318,17 +318,18 @@ def move_center(prm, state, t, pitch, cx, cz):
 
 
 @jit(inline=True)
-def balance_feet(prm, state, report, t, roll, roll_rate, vy):
+def balance_feet(prm, state, report, ramp, base, roll, roll_rate, vy):
     """Part 3a, beyond the paper (control/balance.py): the lateral foot placement of each swing
     foot (blended in over the swing, held through the stance) into the state, the roll
     levelling's leg shortenings and the cross-slope estimate into the report; both ramped in
-    with the start-up. Nothing where the balance is switched off (the report's entries 0)."""
+    with the start-up (``ramp``: :func:`~hunter_env.control.trajectory.start_ramp`; ``base``:
+    the gait phase of leg phase 0). Nothing where the balance is switched off (the report's
+    entries 0)."""
     if prm[P_BALANCE] == 0.0:
         report[R_TILT] = 0.0
         for i in range(4):
             report[R_LEVEL_DZ + i] = 0.0
         return
-    ramp = min(1.0, t / prm[P_RAMP]) if prm[P_RAMP] > 0 else 1.0
     vy_f = balance.low_pass(state[S_VY], vy, prm[P_VY_LAG])
     state[S_VY] = vy_f
     # the lateral posture the legs commanded at the last step, left feet against right
@@ -344,7 +345,6 @@ def balance_feet(prm, state, report, t, roll, roll_rate, vy):
         vy_f, roll, roll_rate, tilt, prm[P_BAL_KV], prm[P_BAL_KR], prm[P_BAL_KW],
         prm[P_BAL_KG], prm[P_BAL_LIMIT],
     )  # fmt: skip
-    base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
     for i in range(4):
         s = balance.swing_share(base + prm[P_PHASE + i])
         if s > 0.0:
@@ -362,20 +362,19 @@ def balance_feet(prm, state, report, t, roll, roll_rate, vy):
 
 
 @jit(inline=True)
-def place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads):
+def place_feet(prm, report, ramp, base, yaw, p_now, rot, cx, cz, loads):
     """Part 3, per leg: the ellipse (Eq 1-2) with the heights of Eq (7)-(8), rotated (Eq 3),
     about its centre; the yaw control's thrust (Sec III.C) lengthens one side's stride. The
-    desired foot points and the swing flags into ``report``, the expected loads into ``loads``."""
+    desired foot points and the swing flags into ``report``, the expected loads into ``loads``;
+    ``ramp`` and ``base`` as :func:`balance_feet` takes them."""
     yaw_control = prm[P_IMPEDANCE] != 0.0 and prm[P_VARIABLE] != 0.0
     thrust_gain = prm[P_THRUST_GAIN] if yaw_control else 0.0
-    ramp = min(1.0, t / prm[P_RAMP]) if prm[P_RAMP] > 0 else 1.0
     stride = prm[P_STRIDE] * ramp
     h_nominal = prm[P_HEIGHT] * ramp
     h_up, h_low = tr.compensated_heights(prm[P_HEIGHT], abs(p_now), prm[P_BETA])
     # the stance half's depth (GaitParams.stance_depth: 0 a flat stance line, 1 Eq (2) as printed)
     h_up, h_low = h_up * ramp, h_low * ramp * prm[P_STANCE_DEPTH]
     h_stance = h_nominal * prm[P_STANCE_DEPTH]
-    base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
     for i in range(4):
         theta = base + prm[P_PHASE + i]
         if prm[P_END + i] * p_now > 0.0:  # a bending leg carries the compensated heights
@@ -478,8 +477,10 @@ def control_step(prm, state, report, roll, pitch, yaw, force, q, roll_rate, vy):
     cz = state[S_CENTER_Z : S_CENTER_Z + 4]
     loads = state[S_LOAD : S_LOAD + 4]
     p_now, posture, target, rot = move_center(prm, state, t, pitch, cx, cz)
-    balance_feet(prm, state, report, t, roll, roll_rate, vy)
-    place_feet(prm, report, t, yaw, p_now, rot, cx, cz, loads)
+    ramp = tr.start_ramp(t, prm[P_RAMP])
+    base = tr.gait_phase(t, prm[P_PERIOD], 0.0)
+    balance_feet(prm, state, report, ramp, base, roll, roll_rate, vy)
+    place_feet(prm, report, ramp, base, yaw, p_now, rot, cx, cz, loads)
     level = comply(prm, state, report, roll, yaw, force, loads)
     solve_joints(prm, state, report, q)
     state[S_TIME] = t + prm[P_DT]

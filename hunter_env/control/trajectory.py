@@ -33,6 +33,13 @@ def gait_phase(t, period_s, alpha):
 
 
 @jit
+def start_ramp(t, ramp_s):
+    """The start-up ramp's share at time ``t`` (s): t / ``ramp_s`` up to 1 (1 without a ramp):
+    the stride and foot height (Sec II's standing start) and the lateral balance grow with it."""
+    return min(1.0, t / ramp_s) if ramp_s > 0 else 1.0
+
+
+@jit
 def ellipse_x(theta, stride_m, center_m=0.0):
     """Eq (1): x(t) = l_f / 2 sin(theta) + c."""
     return 0.5 * stride_m * fm.sin(theta) + center_m

@@ -283,3 +283,11 @@ def test_thrust_stride_lengthens_the_side_the_nose_turned_to_and_is_capped():
     assert tr.thrust_stride(0.08, 0.05, -1.0, 4.0, 0.3) == pytest.approx(0.08 * 0.8)
     assert tr.thrust_stride(0.08, -1.0, 1.0, 4.0, 0.3) == pytest.approx(0.08 * 0.7)
     assert tr.thrust_stride(0.08, 0.3, 1.0, 0.0, 0.3) == 0.08
+
+
+@pytest.mark.parametrize(
+    "t, ramp_s, want", [(0.0, 1.0, 0.0), (0.25, 1.0, 0.25), (1.0, 1.0, 1.0), (3.0, 1.0, 1.0),
+                        (0.3, 0.6, 0.5), (0.0, 0.0, 1.0), (2.0, 0.0, 1.0)]
+)  # fmt: skip
+def test_the_start_ramp_rises_linearly_to_one(t, ramp_s, want):
+    assert tr.start_ramp(t, ramp_s) == pytest.approx(want, abs=1e-15)
