@@ -218,17 +218,11 @@ def check_evaluation(
                 )
             )
     for key in evaluation.randomize.env_kwargs():
-        path = f"evaluation.randomize.{key}"
-        if accepted is not None and key not in accepted:
-            issues.append(
-                ConfigIssue(
-                    path,
-                    f"not an argument of {env_id}{did_you_mean(key, accepted)}; "
-                    f"allowed: {', '.join(sorted(accepted))}",
-                )
-            )
-        elif key in env_kwargs:
-            issues.append(ConfigIssue(path, f"env.kwargs.{key} is set too; set it in one place"))
+        issue = _own_argument(
+            f"evaluation.randomize.{key}", key, env_id, accepted, {"env.kwargs": env_kwargs}
+        )
+        if issue is not None:
+            issues.append(issue)
     if evaluation.stratify:
         issues += _check_stratify(evaluation, env_id, info)
     if evaluation.variants is not None:
@@ -244,6 +238,27 @@ def check_evaluation(
                 where = f"evaluation.courses.{i}" if course else "evaluation.randomize"
                 issues.append(ConfigIssue(where, f"gym.make({env_id!r}, ...) failed: {error}"))
     return issues
+
+
+def _own_argument(
+    path: str,
+    key: str,
+    env_id: str,
+    accepted: Sequence[str] | None,
+    elsewhere: Mapping[str, Mapping[str, Any]],
+) -> ConfigIssue | None:
+    """The issue with ``key`` given at ``path``: not an argument of the env, or set too in one of
+    ``elsewhere`` (section name -> its arguments, in the order to name them); None if neither."""
+    if accepted is not None and key not in accepted:
+        return ConfigIssue(
+            path,
+            f"not an argument of {env_id}{did_you_mean(key, accepted)}; "
+            f"allowed: {', '.join(sorted(accepted))}",
+        )
+    where = next((name for name, given in elsewhere.items() if key in given), None)
+    if where is not None:
+        return ConfigIssue(path, f"{where}.{key} is set too; set it in one place")
+    return None
 
 
 def _check_variants(
@@ -266,21 +281,13 @@ def _check_variants(
         ]
     issues = []
     randomize = evaluation.randomize.env_kwargs()
+    elsewhere = {"env.kwargs": env_kwargs, "evaluation.randomize": randomize}
     for j, variant in enumerate(evaluation.variants):
         for key in variant:
             path = f"evaluation.variants.{j}.{key}"
-            if accepted is not None and key not in accepted:
-                allowed = ", ".join(sorted(accepted))
-                issues.append(
-                    ConfigIssue(
-                        path,
-                        f"not an argument of {env_id}{did_you_mean(key, accepted)}; "
-                        f"allowed: {allowed}",
-                    )
-                )
-            elif key in env_kwargs or key in randomize:
-                where = "env.kwargs" if key in env_kwargs else "evaluation.randomize"
-                issues.append(ConfigIssue(path, f"{where}.{key} is set too; set it in one place"))
+            issue = _own_argument(path, key, env_id, accepted, elsewhere)
+            if issue is not None:
+                issues.append(issue)
     if probe and not issues:
         for j, variant in enumerate(evaluation.variants):
             kwargs = {**scenario_kwargs(env_kwargs, randomize, None), **variant}
