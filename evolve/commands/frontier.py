@@ -30,8 +30,8 @@ from evolve.commands.tables import format_table
 from evolve.config import bundled
 from evolve.config.errors import EXIT_OK, ConfigError
 from evolve.config.load import backend_fields
-from evolve.config.schema import Workers, scheduler_argument
-from evolve.config.validation import Int, argument_type
+from evolve.config.schema import Backend, Scheduler, Workers, scheduler_argument
+from evolve.config.validation import Int, argument_type, problem
 from evolve.evaluation import backends, batch
 from evolve.evaluation import frontier as fr
 from evolve.evaluation.policy import Policy
@@ -92,6 +92,35 @@ class FrontierRequest:
     backend: str = "process"
     scheduler: str | None = None
 
+    def __post_init__(self) -> None:
+        """Checked as it is made, with the command line's types (evaluate's HeldOutRequest
+        does the same): a ConfigError lists every field that is wrong."""
+        problems = [
+            f"{name}: {message}"
+            for name, kind in _REQUEST_TYPES.items()
+            if (message := problem(kind, getattr(self, name))) is not None
+        ]
+        if not_families(self.families):
+            problems.append(f"families {self.families!r}: {FAMILIES_ALLOWED}")
+        if problems:
+            raise ConfigError(problems, "frontier")
+
+
+#: each numeric field of a :class:`FrontierRequest`: the type its command-line option parses to
+_REQUEST_TYPES = {
+    "episodes": Int(1, MAX_EPISODES),
+    "seed": Int(0),
+    "workers": Workers,
+    "backend": Backend,
+    "scheduler": Scheduler,
+}
+FAMILIES_ALLOWED = f"give distinct names from {', '.join(fr.FAMILIES)}"
+
+
+def not_families(names: Sequence[str]) -> bool:
+    """True unless ``names`` are one or more distinct family names."""
+    return not names or len(set(names)) != len(names) or any(n not in fr.FAMILIES for n in names)
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
@@ -140,14 +169,10 @@ def family_names(text: str | None) -> tuple[str, ...]:
     """--families, checked: every name known, none twice."""
     if text is None:
         return tuple(fr.FAMILIES)
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    unknown = [n for n in names if n not in fr.FAMILIES]
-    if unknown or not names or len(set(names)) != len(names):
-        raise ConfigError(
-            [f"--families {text!r}: give distinct names from {', '.join(fr.FAMILIES)}"],
-            "frontier",
-        )
-    return tuple(names)
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not_families(names):
+        raise ConfigError([f"--families {text!r}: {FAMILIES_ALLOWED}"], "frontier")
+    return names
 
 
 def word_gait(word: str) -> Gait | None:

@@ -12,6 +12,7 @@ from evolve_testutil import REPO, requires_real_env
 
 from evolve import cli
 from evolve.commands import frontier
+from evolve.config.errors import ConfigError
 from evolve.config.load import load_config
 from evolve.evaluation import frontier as fr
 from hunter_env.interface.actions import default_action, paper_action
@@ -161,3 +162,23 @@ def test_a_scheduler_with_the_process_backend_is_refused_as_evaluate_refuses_it(
     assert cli.main([*argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "--scheduler is an option of the dask backend, not of --backend process" in err
+
+
+@pytest.mark.parametrize(
+    "changes, named",
+    [
+        ({"episodes": 0}, "episodes: "),  # no episodes: the ladders would never climb
+        ({"episodes": 1001}, "episodes: "),
+        ({"seed": -1}, "seed: "),
+        ({"workers": 0}, "workers: "),
+        ({"backend": "mpi"}, "backend: "),
+        ({"families": ("cliff",)}, "families ('cliff',): give distinct names from slope_up"),
+        ({"families": ()}, "families (): give distinct names"),
+        ({"families": ("push", "push")}, "families ('push', 'push'): give distinct names"),
+    ],
+)
+def test_a_request_from_python_is_checked_as_the_command_line_is(changes, named):
+    with pytest.raises(ConfigError) as info:
+        frontier.FrontierRequest(**changes)
+    assert len(info.value.issues) == 1 and str(info.value.issues[0]).startswith(named)
+    assert frontier.FrontierRequest() == frontier.FrontierRequest(families=tuple(fr.FAMILIES))
