@@ -102,10 +102,28 @@ class GAConfig(Model):
     #: instead of running the episode again (the fitness is a deterministic function of the genes:
     #: the reset seed is fixed per run); the logbook counts these as ``reused``, not ``evals``
     reuse_fitness: Flag = True
+    #: the search: "ga", the paper's genetic algorithm (the keys above), or "cma", DEAP's CMA-ES
+    #: in the gene box scaled to the unit cube, ``population`` samples per generation, beyond the
+    #: paper (:mod:`evolve.ga.cmaes`; docs/balance.md compares them on configs/hard.yaml)
+    strategy: Literal["ga", "cma"] = "ga"
+    #: CMA-ES's initial step size, in units of each gene's range (strategy "cma" only)
+    cma_sigma: Annotated[float, Field(strict=True, gt=0.0, le=1.0, allow_inf_nan=False)] = 0.3
 
     @model_validator(mode="after")
     def _fits_population(self) -> GAConfig:
         errors = []
+        if self.strategy == "cma":
+            errors += [
+                f"{name} ({getattr(self, name)!r}) is a setting of the genetic algorithm; "
+                f"strategy cma does not use it (remove it, or set strategy: ga)"
+                for name in GA_ONLY
+                if getattr(self, name) != GAConfig.model_fields[name].default
+            ]
+            if self.population < 4:
+                errors.append(f"strategy cma needs a population >= 4 ({self.population})")
+            return _raise_if(errors, self)
+        if self.cma_sigma != GAConfig.model_fields["cma_sigma"].default:
+            errors.append(f"cma_sigma ({self.cma_sigma!r}) is a setting of strategy cma only")
         if self.elitism >= self.population:
             errors.append(f"elitism ({self.elitism}) must be < population ({self.population})")
         if self.tournament_size > self.population:
@@ -113,9 +131,25 @@ class GAConfig(Model):
                 f"tournament_size ({self.tournament_size}) must be <= population "
                 f"({self.population})"
             )
-        if errors:
-            raise ValueError("; ".join(errors))
-        return self
+        return _raise_if(errors, self)
+
+
+#: the GA's operator settings, which strategy cma refuses unless they keep their defaults
+GA_ONLY = (
+    "crossover_prob",
+    "mutation_prob",
+    "gene_mutation_prob",
+    "crossover_eta",
+    "mutation_eta",
+    "tournament_size",
+    "elitism",
+)
+
+
+def _raise_if(errors: list[str], model: Any) -> Any:
+    if errors:
+        raise ValueError("; ".join(errors))
+    return model
 
 
 def _check_backend(name: str) -> str:
@@ -235,5 +269,7 @@ class RunConfig(Model):
             del data["evaluation"]  # one episode: the fingerprint of a run before scenarios
         elif not data["evaluation"].get("stratify"):
             del data["evaluation"]["stratify"]  # the fingerprint of a run before stratification
+        if data["ga"]["strategy"] == "ga":
+            del data["ga"]["strategy"], data["ga"]["cma_sigma"]  # a GA run's, as before CMA-ES
         blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]

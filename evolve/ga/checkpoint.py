@@ -67,6 +67,9 @@ class GAState:
     #: genes -> (generation, result) of each evaluation whose outcome is a property of the genes
     #: (``evolve.ga.run.REUSABLE``), for ``ga.reuse_fitness``
     known: dict = field(default_factory=dict)
+    #: the search strategy's own state as plain data, None for the GA (whose state is the
+    #: population and ``random_state``); strategy cma: :mod:`evolve.ga.cmaes`
+    strategy: dict | None = None
 
 
 # -- files ---------------------------------------------------------------------------------------

@@ -8,8 +8,10 @@ individuals), every genome (one finite gene per ``genes`` entry, within its boun
 fitness (one finite value: the GA has one objective), the scenario records of each evaluation
 (``evaluation.scenarios`` of them, or none for one that failed before its episodes), the hall of
 fame (at most ``ga.hall_of_fame``, genomes of the run), the logbook (one row per generation, with
-the logbook's columns) and the random state (Mersenne Twister words, not all zero). It also caps
-a checkpoint's size by what the run can write (:func:`size_limit`).
+the logbook's columns), the random state (Mersenne Twister words, not all zero) and, for
+``ga.strategy: cma``, CMA-ES's state (one update per generation, vectors and matrices of the
+genes' count, finite). It also caps a checkpoint's size by what the run can write
+(:func:`size_limit`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from typing import Any
 from deap import creator
 
 from evolve.config.schema import RUN_CONFIG_FILE, RunConfig
+from evolve.ga import cmaes
 from evolve.ga.checkpoint_format import Content
 from evolve.ga.toolbox import LATER_TIMING_COLUMNS, logbook_header
 from evolve.records.safejson import MB
@@ -135,6 +138,35 @@ def _random(content: Content) -> list[str]:
     return []
 
 
+def _strategy(content: Content, config: RunConfig) -> list[str]:
+    """The search strategy's state against the run's ``ga.strategy`` and genes."""
+    state, name = content.strategy, config.ga.strategy
+    if state is None or name != state.name:
+        if state is None and name == "ga":
+            return []
+        held = "no strategy state" if state is None else f"the state of strategy {state.name}"
+        return [f"strategy: {held}; the run's strategy is {name} (ga.strategy)"]
+    n, out = len(config.gene_names), []
+    for key in cmaes.VECTORS:
+        vector = getattr(state, key)
+        if len(vector) != n or not all(map(_finite, vector)):
+            out.append(f"strategy.{key}: not {n} finite numbers (one per gene)")
+    for key in cmaes.MATRICES:
+        rows = getattr(state, key)
+        if len(rows) != n or any(len(r) != n or not all(map(_finite, r)) for r in rows):
+            out.append(f"strategy.{key}: not a {n} x {n} matrix of finite numbers")
+    if not (_finite(state.sigma) and state.sigma > 0.0 and _finite(state.cond)):
+        out.append(f"strategy.sigma: {state.sigma!r}, cond {state.cond!r}; finite, sigma > 0")
+    if state.update_count != content.generation:
+        out.append(
+            f"strategy.update_count: {state.update_count}; one update per generation "
+            f"({content.generation})"
+        )
+    if not any(state.numpy_random.key):
+        out.append("strategy.numpy_random.key: all zero, not a Mersenne Twister state")
+    return out
+
+
 def _shape(content: Content, config: RunConfig) -> list[str]:
     ga, out = config.ga, []
     if not 1 <= content.generation <= ga.generations:
@@ -169,6 +201,7 @@ def misfits(content: Content, config: RunConfig) -> list[str]:
         + _known(content, config)
         + _logbook(content, config)
         + _random(content)
+        + _strategy(content, config)
     )
     if len(found) > MOST:
         found = found[:MOST] + [f"and {len(found) - MOST} more"]

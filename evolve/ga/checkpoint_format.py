@@ -17,6 +17,12 @@ whatever code it names). The file is one line of JSON::
 - ``logbook``: ``header`` and ``rows`` (one object per generation);
 - ``known``: the evaluations kept for ``ga.reuse_fitness``: ``genes``, ``generation``, ``result``
   (the fields of an :class:`~evolve.evaluation.fitness.EvalResult`).
+- ``strategy`` (only in a run of ``ga.strategy: cma``, absent for the GA): CMA-ES's state
+  (:mod:`evolve.ga.cmaes`): ``name`` ("cma"), ``centroid``, ``pc``, ``ps``, ``diagD`` (vectors
+  of the genes' count), ``C`` and ``B`` (square matrices), ``sigma``, ``cond``,
+  ``update_count``, and ``numpy_random``, the state of the numpy generator it draws from
+  (``bit_generator`` "MT19937", ``key``: 624 words, ``pos``, ``has_gauss``,
+  ``cached_gaussian``), as ``numpy.random.RandomState.get_state`` gives it.
 
 Attributes and results are stored field by field, whatever fields they have, so a new field needs
 no new format version; they must be plain JSON data (objects with string keys, arrays, strings,
@@ -46,7 +52,7 @@ from deap import creator, tools
 from pydantic import BaseModel, ConfigDict, Field, JsonValue, TypeAdapter, ValidationError
 
 from evolve.evaluation.fitness import EvalResult
-from evolve.ga import toolbox
+from evolve.ga import cmaes, toolbox
 from evolve.records.safejson import TooDeep, parse_json
 
 FORMAT_NAME = "evolve-checkpoint"
@@ -98,6 +104,30 @@ class _PythonRandom(BaseModel):
     gauss_next: float | None
 
 
+class _NumpyRandom(BaseModel):
+    model_config = _STRICT
+    bit_generator: Literal["MT19937"]
+    key: Annotated[list[Count], Field(min_length=624, max_length=624)]
+    pos: Annotated[int, Field(ge=0, le=624)]
+    has_gauss: Literal[0, 1]
+    cached_gaussian: float
+
+
+class _CmaState(BaseModel):
+    model_config = _STRICT
+    name: Literal["cma"]
+    centroid: list[float]
+    pc: list[float]
+    ps: list[float]
+    diagD: list[float]  # noqa: N815 - DEAP's name
+    C: list[list[float]]  # noqa: N815
+    B: list[list[float]]  # noqa: N815
+    sigma: float
+    cond: float
+    update_count: Count
+    numpy_random: _NumpyRandom
+
+
 class Content(BaseModel):
     """A checkpoint's ``content``, its structure checked (strict types)."""
 
@@ -112,6 +142,7 @@ class Content(BaseModel):
     hall_of_fame: _HallOfFame
     logbook: _Logbook
     known: list[_Evaluation]
+    strategy: _CmaState | None = None
 
 
 class _File(BaseModel):
@@ -184,6 +215,8 @@ def content_of(state, fingerprint: str, versions: dict[str, str]) -> dict:
             for genes, (gen, res) in state.known.items()
         ],
     }
+    if state.strategy is not None:
+        content["strategy"] = state.strategy  # absent for the GA: its files are as before
     try:
         Content.model_validate(content)  # what the reader accepts, checked before writing
     except ValidationError as exc:
@@ -293,6 +326,15 @@ def decode(content: Content) -> tuple[dict[str, Any], str, dict[str, str]]:
         known[tuple(entry.genes)] = (entry.generation, result)
     if len(known) != len(content.known):
         raise FormatError("unexpected content: known: a genome listed twice")
+    strategy = None
+    if content.strategy is not None:
+        strategy = content.strategy.model_dump()
+        try:
+            cmaes.numpy_generator(strategy["numpy_random"])
+        except (ValueError, TypeError) as exc:
+            raise FormatError(
+                f"unexpected content: strategy.numpy_random: not a state of numpy's ({exc})"
+            ) from None
     fields = {
         "generation": content.generation,
         "population": [_individual(e) for e in content.population],
@@ -302,5 +344,6 @@ def decode(content: Content) -> tuple[dict[str, Any], str, dict[str, str]]:
         "evaluations": content.evaluations,
         "failures": content.failures,
         "known": known,
+        "strategy": strategy,
     }
     return fields, content.config_fingerprint, dict(content.versions)

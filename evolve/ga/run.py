@@ -1,6 +1,7 @@
 """A run: the generational GA, started in a new run directory or continued from a checkpoint.
 
-The loop (DEAP's ``eaSimple`` with elitism, generations counted from 1)::
+The loop (DEAP's ``eaSimple`` with elitism, generations counted from 1; ``ga.strategy: cma``
+replaces selection and variation by CMA-ES's sampling and update, :mod:`evolve.ga.cmaes`)::
 
     generation 1:  population = toolbox.population(n); evaluate all
     generation g:  elites    = the best ``elitism`` of generation g-1, unchanged
@@ -36,7 +37,7 @@ from evolve.config.schema import RunConfig
 from evolve.evaluation import backends, fitness
 from evolve.evaluation.fitness import EvalResult, EvalSpec
 from evolve.evaluation.scenarios import outcome_counts
-from evolve.ga import run_versions, toolbox
+from evolve.ga import cmaes, run_versions, toolbox
 from evolve.ga.checkpoint import GAState, Resume, save_checkpoint
 from evolve.ga.outputs import write_outputs, write_run_files
 from evolve.ga.progress import print_progress, progress_line
@@ -157,13 +158,20 @@ def evolve(
         state = GAState(
             0, [], toolbox.make_hall_of_fame(ga.hall_of_fame), logbook, random.getstate()
         )
+        if ga.strategy == cmaes.NAME:
+            state.strategy = cmaes.initial_state(
+                spec.space, ga.population, ga.cma_sigma, config.seed
+            )
     random.setstate(state.random_state)
     run_start = recorded = time.perf_counter()  # recorded: when the last row was
     done_before = sum(row["wall_s"] for row in state.logbook)
 
     for gen in range(state.generation + 1, ga.generations + 1):
         t0 = time.perf_counter()
-        if gen == 1:
+        if ga.strategy == cmaes.NAME:
+            drawn, samples, offspring = cmaes.generate(state.strategy, spec.space, ga.population)
+            elites = []
+        elif gen == 1:
             elites, offspring = [], tb.population(n=ga.population)
         else:
             elites = [tb.clone(ind) for ind in tools.selBest(state.population, ga.elitism)]
@@ -173,6 +181,8 @@ def evolve(
         evals, failed, (eval_s, simulate_s) = _evaluate(
             tb, invalid, state, ga.reuse_fitness, gen, spec
         )
+        if ga.strategy == cmaes.NAME:
+            state.strategy = cmaes.update(drawn, samples, offspring)
         population = elites + offspring
         state.hall_of_fame.update(population)
         best = tools.selBest(population, 1)[0]

@@ -1,0 +1,144 @@
+"""CMA-ES as a run's strategy (``ga.strategy: cma``), beyond the paper: DEAP's ``cma.Strategy``
+(Hansen and Ostermeier 2001) searching the gene box scaled to the unit cube.
+
+One generation::
+
+    x_1 .. x_lambda = strategy.generate()      # lambda = ga.population, in the unit cube's frame
+    genes_i = low + clip(x_i, 0, 1) (high - low)
+    evaluate genes_i; x_i gets genes_i's fitness
+    strategy.update(x_1 .. x_lambda)           # centroid, step size, covariance, paths
+
+The first generation samples around the cube's centre with step size ``ga.cma_sigma`` (in units
+of each gene's range, so a gene's scale does not matter). A sample outside the cube is evaluated
+at its nearest point in the box and keeps its own coordinates for the update (the box's bounds
+are the genes' only constraint; a clipped sample scores as the box's edge). Elitism, crossover,
+mutation and tournaments are the GA's and do not apply; the hall of fame, the logbook, reuse of
+known genomes and every output are as for the GA.
+
+The strategy's state is plain data (:func:`initial_state`; a checkpoint holds it, see
+:mod:`evolve.ga.checkpoint_format`), rebuilt into a DEAP strategy at every generation, so a
+resumed run continues bit for bit: the centroid, ``sigma``, the covariance ``C``, its
+eigenvectors ``B`` and root eigenvalues ``diagD``, its condition ``cond``, the evolution paths
+``pc`` and ``ps``, ``update_count``, and ``numpy_random``, the state of the numpy generator
+``generate`` draws from. DEAP draws from numpy's global generator; :func:`generate` swaps the
+run's own state in and out around the draw, so nothing else in the process moves the run's
+stream or is moved by it. The stream is seeded from the run's seed ("cma",
+:func:`evolve.config.genome.derive_seed`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from deap import cma, creator
+
+from evolve.config.genome import GeneSpace, derive_seed
+
+#: the name of the strategy in ``ga.strategy`` and in a checkpoint
+NAME = "cma"
+#: the state's array fields (vectors and matrices of float64), as DEAP's Strategy names them
+VECTORS = ("centroid", "pc", "ps", "diagD")
+MATRICES = ("C", "B")
+#: the memory order of B as DEAP's update makes it (eigh's eigenvectors, columns sorted):
+#: column-major under numpy 2
+_B_ORDER = "F" if np.linalg.eigh(np.eye(2))[1][:, [1, 0]].flags.f_contiguous else "C"
+
+
+def _numpy_state(rng: np.random.RandomState) -> dict:
+    name, key, pos, has_gauss, cached = rng.get_state()
+    return {
+        "bit_generator": name,
+        "key": [int(k) for k in key],
+        "pos": int(pos),
+        "has_gauss": int(has_gauss),
+        "cached_gaussian": float(cached),
+    }
+
+
+def numpy_generator(data: dict) -> np.random.RandomState:
+    """The numpy generator a state's ``numpy_random`` describes; ValueError (or TypeError) if it
+    is not one."""
+    rng = np.random.RandomState()
+    rng.set_state(
+        (
+            data["bit_generator"],
+            np.array(data["key"], dtype=np.uint32),
+            data["pos"],
+            data["has_gauss"],
+            data["cached_gaussian"],
+        )
+    )
+    return rng
+
+
+def _strategy(state: dict, population: int) -> cma.Strategy:
+    """DEAP's strategy in ``state`` (its constants, which depend on the dimension and lambda
+    only, computed by DEAP)."""
+    strategy = cma.Strategy(centroid=state["centroid"], sigma=state["sigma"], lambda_=population)
+    for name in (*VECTORS, *MATRICES):
+        setattr(strategy, name, np.array(state[name], dtype=np.float64))
+    # B in the memory order DEAP's own update leaves it: the products with it then sum in the
+    # order they do in an uninterrupted DEAP strategy, to the last bit
+    strategy.B = np.asarray(strategy.B, order=_B_ORDER)
+    strategy.cond = float(state["cond"])
+    strategy.update_count = int(state["update_count"])
+    strategy.BD = strategy.B * strategy.diagD  # as DEAP derives it after an update
+    return strategy
+
+
+def _data(strategy: cma.Strategy, rng: np.random.RandomState) -> dict:
+    return {
+        "name": NAME,
+        **{name: getattr(strategy, name).tolist() for name in (*VECTORS, *MATRICES)},
+        "sigma": float(strategy.sigma),
+        "cond": float(strategy.cond),
+        "update_count": int(strategy.update_count),
+        "numpy_random": _numpy_state(rng),
+    }
+
+
+def initial_state(space: GeneSpace, population: int, sigma: float, seed: int) -> dict:
+    """The state before generation 1: the unit cube's centre, step size ``sigma``, identity
+    covariance, the numpy stream seeded from the run's ``seed``."""
+    strategy = cma.Strategy(centroid=[0.5] * len(space.names), sigma=sigma, lambda_=population)
+    return _data(strategy, np.random.RandomState(derive_seed(seed, NAME)))
+
+
+def _genes(x: Sequence[float], low: np.ndarray, high: np.ndarray) -> list[float]:
+    return (low + np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0) * (high - low)).tolist()
+
+
+def generate(state: dict, space: GeneSpace, population: int) -> tuple[dict, list, list]:
+    """One generation's samples: (the state with its numpy stream past the draw, the samples'
+    coordinates in the unit cube, unclipped, and the individuals to evaluate: ``creator.Gait``
+    of their genes in the box). ``state`` is not changed, and numpy's global generator is left
+    as it was."""
+    strategy = _strategy(state, population)
+    # DEAP's generate draws from numpy's legacy global generator: the run's stream is swapped in
+    # for the draw and the caller's put back (hence the legacy calls)
+    outside = np.random.get_state()  # noqa: NPY002
+    np.random.set_state(numpy_generator(state["numpy_random"]).get_state())  # noqa: NPY002
+    try:
+        samples = [[float(v) for v in x] for x in strategy.generate(list)]
+        rng = np.random.RandomState()
+        rng.set_state(np.random.get_state())  # noqa: NPY002
+    finally:
+        np.random.set_state(outside)  # noqa: NPY002
+    low, high = np.array(space.low), np.array(space.high)
+    drawn = {**state, "numpy_random": _numpy_state(rng)}
+    return drawn, samples, [creator.Gait(_genes(x, low, high)) for x in samples]
+
+
+def update(drawn: dict, samples: list[list[float]], evaluated: Sequence) -> dict:
+    """The state after a generation: DEAP's update of ``drawn`` (:func:`generate`'s state) from
+    its ``samples`` with the fitness of the ``evaluated`` individuals made from them, in
+    order."""
+    strategy = _strategy(drawn, len(samples))
+    scored = []
+    for x, ind in zip(samples, evaluated, strict=True):
+        point = creator.Gait(x)
+        point.fitness.values = ind.fitness.values
+        scored.append(point)
+    strategy.update(scored)
+    return _data(strategy, numpy_generator(drawn["numpy_random"]))
