@@ -9,6 +9,17 @@ from evolve.config.errors import ConfigError, ConfigIssue
 from evolve.config.yamlio import load_yaml
 
 
+def _key(node: Mapping, parts: Sequence[str]) -> tuple[str, Sequence[str]]:
+    """The key of ``node`` that ``parts`` start with, and the parts after it: the longest
+    existing key made of several parts first (a gene named ``gait.period_s``: ``--set
+    genes.gait.period_s.low=0.5``), else the first part."""
+    for n in range(len(parts) - 1, 1, -1):
+        joined = ".".join(parts[:n])
+        if joined in node:
+            return joined, parts[n:]
+    return parts[0], parts[1:]
+
+
 def collect_overrides(
     raw: Mapping, overrides: Sequence[str], source: str = "--set"
 ) -> tuple[dict, list[ConfigIssue]]:
@@ -16,7 +27,8 @@ def collect_overrides(
     (so that they are reported together with the config's own errors).
 
     Values are parsed as YAML 1.2 scalars/flow collections, so ``5`` is an int and ``[1, 2]`` a
-    list. Unknown keys are not rejected here; validation does that with the full path."""
+    list. A key with dots in its name (a gait gene, ``genes.gait.period_s``) is found when it
+    exists. Unknown keys are not rejected here; validation does that with the full path."""
     out = json.loads(json.dumps(raw)) if raw else {}  # a deep copy of plain data
     issues: list[ConfigIssue] = []
     for item in overrides:
@@ -30,20 +42,22 @@ def collect_overrides(
         except ConfigError as exc:
             issues.extend(ConfigIssue(f"{source} {key}", i.message) for i in exc.issues)
             continue
-        node = out
-        for depth, part in enumerate(parts[:-1]):
+        node, path, rest = out, [], parts
+        while len(rest) > 1:
+            part, rest = _key(node, rest)
+            path.append(part)
             child = node.get(part)
             if child is None:
                 child = node[part] = {}
             if not isinstance(child, dict):
                 issues.append(
                     ConfigIssue(
-                        ".".join(parts[: depth + 1]),
+                        ".".join(path),
                         f"is a {type(child).__name__}, cannot set {key!r} in it",
                     )
                 )
                 break
             node = child
         else:
-            node[parts[-1]] = parsed
+            node[rest[0]] = parsed
     return out, issues

@@ -203,6 +203,19 @@ def test_set_overrides_parse_values_as_yaml():
         apply_overrides({"seed": 1}, ["seed.x=2"])
 
 
+def test_set_reaches_a_gene_whose_name_has_dots():
+    raw = {"genes": {"gait.period_s": {"low": 0.6, "high": 0.9}, "stride_m": {"low": 1}}}
+    out = apply_overrides(raw, ["genes.gait.period_s.low=0.5", "genes.stride_m.high=2"])
+    assert out["genes"] == {
+        "gait.period_s": {"low": 0.5, "high": 0.9},
+        "stride_m": {"low": 1, "high": 2},
+    }
+    # a new dotted gene is a new nested key, which validation then names
+    assert apply_overrides({"genes": {}}, ["genes.gait.beta.low=3"])["genes"] == {
+        "gait": {"beta": {"low": 3}}
+    }
+
+
 def test_fingerprint_ignores_how_a_run_executes_but_not_what_it_computes():
     base = validate_config(fake_config())
     assert (
