@@ -171,6 +171,10 @@ def run_command(args: argparse.Namespace) -> int:
                 remove_empty_dirs(run_dir, created)
 
 
+def _strategy(config: RunConfig) -> str:
+    return f" (CMA-ES, sigma {config.ga.cma_sigma:g})" if config.ga.strategy == "cma" else ""
+
+
 def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
     """A new run in ``run_dir`` (made for it): lock it, start the backend, evolve, report."""
     started = False
@@ -180,7 +184,8 @@ def _run(config: RunConfig, spec: EvalSpec, run_dir: Path) -> int:
                 started = True
                 print_progress(
                     f"{config.name}: {config.env.id}, {config.ga.generations} generations x "
-                    f"{config.ga.population} individuals, fitness {config.fitness}"
+                    f"{config.ga.population} individuals{_strategy(config)}, fitness "
+                    f"{config.fitness}"
                     f"{_over_scenarios(config)}, seed {config.seed}, {engine.description}\n"
                     f"run directory: {run_dir}"
                 )

@@ -81,9 +81,10 @@ def summary(run_dir: Path) -> str:
     rows = read_logbook(logbook) if logbook.is_file() else []
     done = rows[-1]["gen"] if rows else 0
     state = "complete" if done == total else f"incomplete (resume with: evolve resume {run_dir})"
+    cma = " (CMA-ES)" if config.get("ga", {}).get("strategy") == "cma" else ""
     out = [
         f"run {run_dir}: {config.get('env', {}).get('id')}, fitness {config.get('fitness')}, "
-        f"seed {config.get('seed')}, {done}/{total} generations, {state}",
+        f"seed {config.get('seed')}, {done}/{total} generations{cma}, {state}",
         "",
     ]
     if rows:

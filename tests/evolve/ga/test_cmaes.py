@@ -15,7 +15,7 @@ import shutil
 import numpy as np
 import pytest
 from deap import cma, creator
-from evolve_testutil import FAKE_CONFIG, forge
+from evolve_testutil import FAKE_CONFIG, forge, write_config
 
 from evolve import cli
 from evolve.config.errors import ConfigError
@@ -248,3 +248,13 @@ def test_a_cma_checkpoint_is_refused_by_a_ga_run(tmp_path, capsys):
     assert cli.main(["resume", str(ga_dir)]) == 2
     err = capsys.readouterr().err
     assert "was written by another config" in err and config.fingerprint() in err
+
+
+def test_run_and_show_name_the_strategy(tmp_path, capsys):
+    path = write_config(tmp_path / "cma.yaml", cma_config(generations=2))
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "r")]) == 0
+    assert ", 2 generations x 8 individuals (CMA-ES, sigma 0.3), fitness S_t," in (
+        capsys.readouterr().out
+    )
+    assert cli.main(["show", str(tmp_path / "r")]) == 0
+    assert ", 2/2 generations (CMA-ES), complete" in capsys.readouterr().out
