@@ -7,9 +7,10 @@
 # held-out seeds lie apart). Fitness S_finish ranks finishing first: 100 x the share of the
 # course covered, plus 10 000 + S_t for a finish (hunter_env/task/score.py finish_score);
 # Eq (4)'s S_t alone ranks a stall on the slope above a finish (docs/balance.md measures it).
+# The search is CMA-ES in the gene box (beyond the paper; the GA's run is in docs/balance.md).
 #   evolve run configs/hard.yaml
 #   evolve frontier runs/hard-<timestamp> default+balance --out frontier-hard
-# configs/hard_best.json is this config's best, as the run below found it.
+# configs/hard_best.json is this config's best, as its run of 2026-12-24 found it (docs/balance.md).
 name: hard
 env:
   id: HunterSlope-v1
@@ -52,16 +53,11 @@ evaluation:
       pushes: [{impulse_n_s: 25.0, direction_deg: -90.0, duration_ms: 100.0, cycle: 3, phase: [0.0, 1.0]}]
     - {course: {kind: rough, amplitude_m: 0.05, base: flat}, friction_range: [0.55, 0.65]}
     - {course: [[1.5, 0.0], [1.5, 20.0], [2.0, 0.0]], friction: 0.5, trunk_mass_scale_range: [1.2, 1.2]}
-ga:
+ga:                   # CMA-ES, not the paper's GA (docs/evolve.md "The search strategy"): at
+  strategy: cma       # equal budgets on this config it found gaits that finish more held-out
+  cma_sigma: 0.3      # scenarios (docs/balance.md); --set ga.strategy=ga runs Table I's GA
   generations: 20
-  population: 16      # Table I
-  crossover_prob: 0.9
-  mutation_prob: 1.0
-  gene_mutation_prob: 0.1
-  crossover_eta: 15.0
-  mutation_eta: 20.0
-  tournament_size: 3
-  elitism: 1
+  population: 16      # lambda, Table I's 16
   hall_of_fame: 5
   reuse_fitness: true
 seed: 1

@@ -155,6 +155,9 @@ def test_the_hard_config_validates_against_the_env():
     config = load_config(REPO / "configs" / "hard.yaml", probe=True)
     assert config.fitness == "S_finish" and len(config.evaluation.variants) == 10
     assert config.evaluation.scenarios == 10 and config.env.kwargs == {"lateral_balance": True}
+    assert config.ga.strategy == "cma" and config.ga.population == 16
+    best = json.loads((REPO / "configs" / "hard_best.json").read_text())
+    assert best["config_fingerprint"] == config.fingerprint()  # the shipped best is its run's
 
 
 def test_a_scheduler_with_the_process_backend_is_refused_as_evaluate_refuses_it(tmp_path, capsys):
