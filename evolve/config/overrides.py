@@ -9,14 +9,17 @@ from evolve.config.errors import ConfigError, ConfigIssue
 from evolve.config.yamlio import load_yaml
 
 
-def _key(node: Mapping, parts: Sequence[str]) -> tuple[str, Sequence[str]]:
-    """The key of ``node`` that ``parts`` start with, and the parts after it: the longest
-    existing key made of several parts first (a gene named ``gait.period_s``: ``--set
-    genes.gait.period_s.low=0.5``), else the first part."""
-    for n in range(len(parts) - 1, 1, -1):
+def _key(node: Mapping, parts: Sequence[str], path: Sequence[str]) -> tuple[str, Sequence[str]]:
+    """The key of ``node`` (at ``path``) that ``parts`` start with, and the parts after it: the
+    longest existing key made of several parts first (a gene named ``gait.period_s``: ``--set
+    genes.gait.period_s.low=0.5``); under ``genes`` and ``fixed``, ``gait.<name>`` is one key
+    also when it is new (a gait option: ``--set fixed.gait.beta=5``); else the first part."""
+    for n in range(len(parts), 1, -1):
         joined = ".".join(parts[:n])
         if joined in node:
             return joined, parts[n:]
+    if list(path) in (["genes"], ["fixed"]) and parts[0] == "gait" and len(parts) > 1:
+        return ".".join(parts[:2]), parts[2:]
     return parts[0], parts[1:]
 
 
@@ -43,8 +46,11 @@ def collect_overrides(
             issues.extend(ConfigIssue(f"{source} {key}", i.message) for i in exc.issues)
             continue
         node, path, rest = out, [], parts
-        while len(rest) > 1:
-            part, rest = _key(node, rest)
+        while True:
+            part, rest = _key(node, rest, path)
+            if not rest:
+                node[part] = parsed
+                break
             path.append(part)
             child = node.get(part)
             if child is None:
@@ -58,6 +64,4 @@ def collect_overrides(
                 )
                 break
             node = child
-        else:
-            node[rest[0]] = parsed
     return out, issues

@@ -106,8 +106,9 @@ class GAConfig(Model):
     #: in the gene box scaled to the unit cube, ``population`` samples per generation, beyond the
     #: paper (:mod:`evolve.ga.cmaes`; docs/balance.md compares them on configs/hard.yaml)
     strategy: Literal["ga", "cma"] = "ga"
-    #: CMA-ES's initial step size, in units of each gene's range (strategy "cma" only)
-    cma_sigma: Annotated[float, Field(strict=True, gt=0.0, le=1.0, allow_inf_nan=False)] = 0.3
+    #: CMA-ES's initial step size, in units of each gene's range (strategy "cma" only; from
+    #: 1e-6: below, its square underflows in the update)
+    cma_sigma: Annotated[float, Field(strict=True, ge=1e-6, le=1.0, allow_inf_nan=False)] = 0.3
 
     @model_validator(mode="after")
     def _fits_population(self) -> GAConfig:

@@ -9,9 +9,9 @@ fitness (one finite value: the GA has one objective), the scenario records of ea
 (``evaluation.scenarios`` of them, or none for one that failed before its episodes), the hall of
 fame (at most ``ga.hall_of_fame``, genomes of the run), the logbook (one row per generation, with
 the logbook's columns), the random state (Mersenne Twister words, not all zero) and, for
-``ga.strategy: cma``, CMA-ES's state (one update per generation, vectors and matrices of the
-genes' count, finite). It also caps a checkpoint's size by what the run can write
-(:func:`size_limit`).
+``ga.strategy: cma``, CMA-ES's state (at most one update per generation, vectors and matrices
+of the genes' count, a distribution to sample from). It also caps a checkpoint's size by what
+the run can write (:func:`size_limit`).
 """
 
 from __future__ import annotations
@@ -155,11 +155,11 @@ def _strategy(content: Content, config: RunConfig) -> list[str]:
         rows = getattr(state, key)
         if len(rows) != n or any(len(r) != n or not all(map(_finite, r)) for r in rows):
             out.append(f"strategy.{key}: not a {n} x {n} matrix of finite numbers")
-    if not (_finite(state.sigma) and state.sigma > 0.0 and _finite(state.cond)):
-        out.append(f"strategy.sigma: {state.sigma!r}, cond {state.cond!r}; finite, sigma > 0")
-    if state.update_count != content.generation:
+    if not out:  # the shapes fit: the numbers must make a distribution to sample from
+        out += [f"strategy: {p}" for p in cmaes.inconsistencies(state.model_dump())]
+    if state.update_count > content.generation:
         out.append(
-            f"strategy.update_count: {state.update_count}; one update per generation "
+            f"strategy.update_count: {state.update_count}; at most one update per generation "
             f"({content.generation})"
         )
     if not any(state.numpy_random.key):

@@ -21,7 +21,7 @@ whatever code it names). The file is one line of JSON::
   (:mod:`evolve.ga.cmaes`): ``name`` ("cma"), ``centroid``, ``pc``, ``ps``, ``diagD`` (vectors
   of the genes' count), ``C`` and ``B`` (square matrices), ``sigma``, ``cond``,
   ``update_count``, and ``numpy_random``, the state of the numpy generator it draws from
-  (``bit_generator`` "MT19937", ``key``: 624 words, ``pos``, ``has_gauss``,
+  (``bit_generator`` "MT19937", ``key``: 624 words of 32 bits, ``pos``, ``has_gauss``,
   ``cached_gaussian``), as ``numpy.random.RandomState.get_state`` gives it.
 
 Attributes and results are stored field by field, whatever fields they have, so a new field needs
@@ -69,6 +69,8 @@ _STRICT = ConfigDict(extra="forbid", strict=True)
 #: class too: never ``fitness`` or a method of list)
 AttributeName = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$")]
 Count = Annotated[int, Field(ge=0)]
+#: a word of a Mersenne Twister state
+Word = Annotated[int, Field(ge=0, lt=2**32)]
 
 
 class _Individual(BaseModel):
@@ -107,7 +109,9 @@ class _PythonRandom(BaseModel):
 class _NumpyRandom(BaseModel):
     model_config = _STRICT
     bit_generator: Literal["MT19937"]
-    key: Annotated[list[Count], Field(min_length=624, max_length=624)]
+    key: Annotated[
+        list[Annotated[int, Field(ge=0, lt=2**32)]], Field(min_length=624, max_length=624)
+    ]
     pos: Annotated[int, Field(ge=0, le=624)]
     has_gauss: Literal[0, 1]
     cached_gaussian: float
@@ -331,7 +335,7 @@ def decode(content: Content) -> tuple[dict[str, Any], str, dict[str, str]]:
         strategy = content.strategy.model_dump()
         try:
             cmaes.numpy_generator(strategy["numpy_random"])
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, OverflowError) as exc:
             raise FormatError(
                 f"unexpected content: strategy.numpy_random: not a state of numpy's ({exc})"
             ) from None

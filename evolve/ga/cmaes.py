@@ -40,6 +40,12 @@ NAME = "cma"
 #: the state's array fields (vectors and matrices of float64), as DEAP's Strategy names them
 VECTORS = ("centroid", "pc", "ps", "diagD")
 MATRICES = ("C", "B")
+#: the largest step size and centroid coordinate a state may hold (the first generation starts
+#: at sigma <= 1 around 0.5; larger ones are a forged or broken state)
+SIGMA_CEILING = CENTROID_BOUND = 1e6
+#: the largest condition number of C a state may have (pycma's default limit, "conditioncov",
+#: is 1e14): past it the eigendecomposition is float64's rounding
+COND_CEILING = 1e14
 #: the memory order of B as DEAP's update makes it (eigh's eigenvectors, columns sorted):
 #: column-major under numpy 2
 _B_ORDER = "F" if np.linalg.eigh(np.eye(2))[1][:, [1, 0]].flags.f_contiguous else "C"
@@ -106,7 +112,11 @@ def initial_state(space: GeneSpace, population: int, sigma: float, seed: int) ->
 
 
 def _genes(x: Sequence[float], low: np.ndarray, high: np.ndarray) -> list[float]:
-    return (low + np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0) * (high - low)).tolist()
+    """A sample's genes: its point in the box, clipped twice: into the cube, and into the box
+    after scaling, which can round one ulp past ``high`` (low 5.1, high 21.2 and x 1 give
+    21.200000000000003, a genome the run's checks refuse)."""
+    genes = low + np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0) * (high - low)
+    return np.clip(genes, low, high).tolist()
 
 
 def generate(state: dict, space: GeneSpace, population: int) -> tuple[dict, list, list]:
@@ -132,13 +142,55 @@ def generate(state: dict, space: GeneSpace, population: int) -> tuple[dict, list
 
 def update(drawn: dict, samples: list[list[float]], evaluated: Sequence) -> dict:
     """The state after a generation: DEAP's update of ``drawn`` (:func:`generate`'s state) from
-    its ``samples`` with the fitness of the ``evaluated`` individuals made from them, in
-    order."""
+    its ``samples`` with the fitness of the ``evaluated`` individuals made from them, in order.
+
+    Where the update would leave no distribution to sample from (its numbers not finite, C not
+    positive definite, or C's condition number past :data:`COND_CEILING`: the search has
+    converged to float64's precision), ``drawn`` is returned as it is, its ``update_count``
+    unchanged: the run goes on sampling the last distribution (DEAP would go on into NaN)."""
     strategy = _strategy(drawn, len(samples))
     scored = []
     for x, ind in zip(samples, evaluated, strict=True):
         point = creator.Gait(x)
         point.fitness.values = ind.fitness.values
         scored.append(point)
-    strategy.update(scored)
-    return _data(strategy, numpy_generator(drawn["numpy_random"]))
+    with np.errstate(all="ignore"):
+        try:
+            strategy.update(scored)
+        except (np.linalg.LinAlgError, ArithmeticError):
+            return drawn
+    data = _data(strategy, numpy_generator(drawn["numpy_random"]))
+    return drawn if inconsistencies(data) else data
+
+
+def inconsistencies(state: dict, tolerance: float = 1e-6) -> list[str]:
+    """What is wrong with a state's numbers ([] if nothing): finite, bounded, ``diagD`` positive,
+    ``B`` orthonormal, ``C = B diag(diagD^2) B^T`` and ``cond`` its condition number (within
+    ``tolerance``, relative) and at most COND_CEILING, the step size in (0, SIGMA_CEILING], the
+    centroid within CENTROID_BOUND of the cube, and a finite cached normal draw. The arrays
+    must already have the genes' count (:mod:`evolve.ga.checkpoint_fit` checks that first)."""
+    out = []
+    arrays = {name: np.array(state[name], dtype=np.float64) for name in (*VECTORS, *MATRICES)}
+    if not all(np.isfinite(a).all() for a in arrays.values()):
+        return ["its vectors and matrices are not all finite"]
+    sigma, cond = state["sigma"], state["cond"]
+    if not (np.isfinite(sigma) and 0.0 < sigma <= SIGMA_CEILING):
+        out.append(f"sigma {sigma!r} is not in (0, {SIGMA_CEILING:g}]")
+    if np.abs(arrays["centroid"]).max() > CENTROID_BOUND:
+        out.append(f"the centroid is more than {CENTROID_BOUND:g} from the unit cube")
+    d, b, c = arrays["diagD"], arrays["B"], arrays["C"]
+    if (d <= 0).any():
+        return [*out, "diagD is not positive (the root eigenvalues of C)"]
+    scale = float(d.max() ** 2)
+    if np.abs(b.T @ b - np.eye(len(d))).max() > tolerance:
+        out.append("B is not orthonormal (the eigenvectors of C)")
+    elif np.abs(b @ np.diag(d**2) @ b.T - c).max() > tolerance * scale:
+        out.append("C is not B diag(diagD^2) B^T")
+    if not (np.isfinite(cond) and abs(cond - scale / d.min() ** 2) <= tolerance * abs(cond)):
+        out.append(f"cond {cond!r} is not C's condition number")
+    elif cond > COND_CEILING:
+        out.append(f"cond {cond:g} is past {COND_CEILING:g}")
+    cached = state["numpy_random"]["cached_gaussian"]
+    if not np.isfinite(cached):
+        out.append(f"numpy_random.cached_gaussian {cached!r} is not finite")
+    return out

@@ -183,6 +183,12 @@ def evolve(
         )
         if ga.strategy == cmaes.NAME:
             state.strategy = cmaes.update(drawn, samples, offspring)
+            if state.strategy is drawn:
+                log.warning(
+                    "gen %d: CMA-ES has converged (its update would leave no distribution to "
+                    "sample from); the run samples the last one",
+                    gen,
+                )
         population = elites + offspring
         state.hall_of_fame.update(population)
         best = tools.selBest(population, 1)[0]

@@ -204,16 +204,33 @@ def test_set_overrides_parse_values_as_yaml():
 
 
 def test_set_reaches_a_gene_whose_name_has_dots():
-    raw = {"genes": {"gait.period_s": {"low": 0.6, "high": 0.9}, "stride_m": {"low": 1}}}
-    out = apply_overrides(raw, ["genes.gait.period_s.low=0.5", "genes.stride_m.high=2"])
+    raw = {
+        "genes": {"gait.period_s": {"low": 0.6, "high": 0.9}, "stride_m": {"low": 1}},
+        "fixed": {"gait.beta": 3.0},
+    }
+    out = apply_overrides(
+        raw,
+        ["genes.gait.period_s.low=0.5", "genes.stride_m.high=2", "fixed.gait.beta=5"],
+    )
     assert out["genes"] == {
         "gait.period_s": {"low": 0.5, "high": 0.9},
         "stride_m": {"low": 1, "high": 2},
     }
-    # a new dotted gene is a new nested key, which validation then names
-    assert apply_overrides({"genes": {}}, ["genes.gait.beta.low=3"])["genes"] == {
-        "gait": {"beta": {"low": 3}}
-    }
+    assert out["fixed"] == {"gait.beta": 5}  # a dotted leaf, replaced whole
+    # a whole gene, and new gait genes and values: gait.<name> is one key under genes and fixed
+    out = apply_overrides(
+        raw,
+        [
+            "genes.gait.period_s={low: 0.55, high: 0.8}",
+            "genes.gait.gamma.low=1",
+            "fixed.gait.period_s=0.7",
+        ],
+    )
+    assert out["genes"]["gait.period_s"] == {"low": 0.55, "high": 0.8}
+    assert out["genes"]["gait.gamma"] == {"low": 1}
+    assert out["fixed"] == {"gait.beta": 3.0, "gait.period_s": 0.7}
+    # elsewhere a dot is a level, as before
+    assert apply_overrides({}, ["env.kwargs.gait.x=1"]) == {"env": {"kwargs": {"gait": {"x": 1}}}}
 
 
 def test_fingerprint_ignores_how_a_run_executes_but_not_what_it_computes():

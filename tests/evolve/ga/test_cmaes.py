@@ -67,7 +67,8 @@ def reference(tmp_path_factory):
         ({"elitism": 0}, "elitism (0) is a setting of the genetic algorithm"),
         ({"crossover_prob": 0.5}, "crossover_prob (0.5) is a setting of the genetic algorithm"),
         ({"population": 3}, "strategy cma needs a population >= 4 (3)"),
-        ({"cma_sigma": 0.0}, "greater than 0"),
+        ({"cma_sigma": 0.0}, "greater than or equal to 0.000001"),
+        ({"cma_sigma": 1e-300}, "greater than or equal to 0.000001"),  # its square underflows
         ({"cma_sigma": 1.5}, "less than or equal to 1"),
         ({"cma_sigma": "0.3"}, "valid number"),
         ({"strategy": "pso"}, "'ga' or 'cma'"),
@@ -202,7 +203,7 @@ MISFITS = {
     "no strategy": (_drop_strategy, "strategy: no strategy state; the run's strategy is cma"),
     "update count": (
         lambda c: c["strategy"].update(update_count=7),
-        "strategy.update_count: 7; one update per generation (2)",
+        "strategy.update_count: 7; at most one update per generation (2)",
     ),
     "3 x 3 covariance": (
         lambda c: c["strategy"].update(C=[row[:3] for row in c["strategy"]["C"][:3]]),
@@ -214,7 +215,35 @@ MISFITS = {
     ),
     "zero sigma": (
         lambda c: c["strategy"].update(sigma=0.0),
-        "strategy.sigma: 0.0, cond",
+        "strategy: sigma 0.0 is not in (0, 1e+06]",
+    ),
+    "huge sigma": (
+        lambda c: c["strategy"].update(sigma=1e308),
+        "strategy: sigma 1e+308 is not in (0, 1e+06]",
+    ),
+    "far centroid": (
+        lambda c: c["strategy"].update(centroid=[1e308] * 4),
+        "strategy: the centroid is more than 1e+06 from the unit cube",
+    ),
+    "zero diagD": (
+        lambda c: c["strategy"].update(diagD=[0.0] * 4),
+        "strategy: diagD is not positive (the root eigenvalues of C)",
+    ),
+    "zero B": (
+        lambda c: c["strategy"].update(B=[[0.0] * 4] * 4),
+        "strategy: B is not orthonormal (the eigenvectors of C)",
+    ),
+    "negative C": (
+        lambda c: c["strategy"].update(C=[[-v for v in row] for row in c["strategy"]["C"]]),
+        "strategy: C is not B diag(diagD^2) B^T",
+    ),
+    "negative cond": (
+        lambda c: c["strategy"].update(cond=-1.0),
+        "strategy: cond -1.0 is not C's condition number",
+    ),
+    "NaN cached normal": (
+        lambda c: c["strategy"]["numpy_random"].update(has_gauss=1, cached_gaussian=float("nan")),
+        "strategy: numpy_random.cached_gaussian nan is not finite",
     ),
     "zeroed numpy state": (
         lambda c: c["strategy"]["numpy_random"].update(key=[0] * 624),
@@ -258,3 +287,63 @@ def test_run_and_show_name_the_strategy(tmp_path, capsys):
     )
     assert cli.main(["show", str(tmp_path / "r")]) == 0
     assert ", 2/2 generations (CMA-ES), complete" in capsys.readouterr().out
+
+
+def test_a_forged_numpy_word_is_a_damaged_checkpoint_skipped_not_a_crash(tmp_path, capsys):
+    _, run_dir = start(tmp_path, "r", stop_after=2)
+    forge(
+        checkpoint_path(run_dir, 2),
+        lambda c: c["strategy"]["numpy_random"]["key"].__setitem__(0, 2**32),
+    )
+    assert cli.main(["resume", str(run_dir)]) == 0
+    err = capsys.readouterr().err
+    assert (
+        "skipped checkpoints/gen-0002.json: unexpected content: content.strategy.numpy_random."
+        "key.0: Input should be less than 4294967296"
+    ) in err
+    assert "resuming from checkpoints/gen-0001.json" in err and "Traceback" not in err
+
+
+def box_config(**ga) -> dict:
+    """cma_config with a mass gene of a box whose top x 1 rounds one ulp past it."""
+    data = cma_config(**ga)
+    data["genes"]["mass_kg"] = {"low": 5.1, "high": 21.2}
+    del data["fixed"]["mass_kg"]
+    return data
+
+
+def test_samples_at_the_boxs_top_are_its_top_not_one_ulp_past_it(tmp_path):
+    assert 5.1 + 1.0 * (21.2 - 5.1) > 21.2  # what scaling alone gives
+    config = validate_config(box_config(cma_sigma=1.0))
+    box = EvalSpec.from_config(config).space
+    genes = np.array(cmaes.generate(cmaes.initial_state(box, 64, 1.0, 4), box, 64)[2])
+    assert (genes >= np.array(box.low)).all() and (genes <= np.array(box.high)).all()
+    assert (genes[:, box.names.index("mass_kg")] == 21.2).any()  # clipped samples sit on it
+    run_dir = tmp_path / "r"
+    run_dir.mkdir()
+    run.start(config, run_dir, stop_after=1, progress=lambda line: None)
+    assert run.resume(prepare_resume(run_dir), progress=lambda line: None).generation == 4
+
+
+def test_a_converged_strategy_keeps_its_last_distribution_instead_of_nan():
+    box, lam = space(), 8
+    state, frozen = cmaes.initial_state(box, lam, 0.3, seed=2), None
+    for gen in range(2500):  # DEAP's update alone: NaN, then LinAlgError, near generation 1350
+        drawn, samples, individuals = cmaes.generate(state, box, lam)
+        for ind in individuals:
+            ind.fitness.values = (sphere(ind, box),)
+        state = cmaes.update(drawn, samples, individuals)
+        if state is drawn and frozen is None:
+            frozen = gen
+    assert frozen is not None and state["update_count"] == frozen < 2500
+    assert cmaes.inconsistencies(state) == []
+    assert np.max(np.abs(np.array(state["centroid"]) - 0.3)) < 1e-12
+    assert np.isfinite(np.array(cmaes.generate(state, box, lam)[1])).all()
+
+
+def test_a_run_whose_strategy_has_converged_says_so_and_completes(tmp_path, monkeypatch, caplog):
+    monkeypatch.setattr(cmaes, "update", lambda drawn, samples, evaluated: drawn)
+    state, run_dir = start(tmp_path, "r")
+    assert state.generation == 4 and state.strategy["update_count"] == 0
+    assert "gen 2: CMA-ES has converged" in caplog.text
+    assert load_checkpoint(checkpoint_path(run_dir, 4))["state"].strategy == state.strategy
