@@ -51,8 +51,9 @@ COND_CEILING = 1e14
 _B_ORDER = "F" if np.linalg.eigh(np.eye(2))[1][:, [1, 0]].flags.f_contiguous else "C"
 
 
-def _numpy_state(rng: np.random.RandomState) -> dict:
-    name, key, pos, has_gauss, cached = rng.get_state()
+def _numpy_state(legacy: tuple) -> dict:
+    """A state of numpy's legacy generator (``np.random.get_state()``) as plain data."""
+    name, key, pos, has_gauss, cached = legacy
     return {
         "bit_generator": name,
         "key": [int(k) for k in key],
@@ -62,19 +63,18 @@ def _numpy_state(rng: np.random.RandomState) -> dict:
     }
 
 
+def _legacy(data: dict) -> tuple:
+    """:func:`_numpy_state`'s data as the tuple ``np.random.set_state`` takes."""
+    keys = ("bit_generator", "key", "pos", "has_gauss", "cached_gaussian")
+    name, key, *rest = (data[k] for k in keys)
+    return (name, np.array(key, dtype=np.uint32), *rest)
+
+
 def numpy_generator(data: dict) -> np.random.RandomState:
     """The numpy generator a state's ``numpy_random`` describes; ValueError (or TypeError) if it
     is not one."""
     rng = np.random.RandomState()
-    rng.set_state(
-        (
-            data["bit_generator"],
-            np.array(data["key"], dtype=np.uint32),
-            data["pos"],
-            data["has_gauss"],
-            data["cached_gaussian"],
-        )
-    )
+    rng.set_state(_legacy(data))
     return rng
 
 
@@ -93,14 +93,14 @@ def _strategy(state: dict, population: int) -> cma.Strategy:
     return strategy
 
 
-def _data(strategy: cma.Strategy, rng: np.random.RandomState) -> dict:
+def _data(strategy: cma.Strategy, numpy_random: dict) -> dict:
     return {
         "name": NAME,
         **{name: getattr(strategy, name).tolist() for name in (*VECTORS, *MATRICES)},
         "sigma": float(strategy.sigma),
         "cond": float(strategy.cond),
         "update_count": int(strategy.update_count),
-        "numpy_random": _numpy_state(rng),
+        "numpy_random": numpy_random,
     }
 
 
@@ -108,7 +108,7 @@ def initial_state(space: GeneSpace, population: int, sigma: float, seed: int) ->
     """The state before generation 1: the unit cube's centre, step size ``sigma``, identity
     covariance, the numpy stream seeded from the run's ``seed``."""
     strategy = cma.Strategy(centroid=[0.5] * len(space.names), sigma=sigma, lambda_=population)
-    return _data(strategy, np.random.RandomState(derive_seed(seed, NAME)))
+    return _data(strategy, _numpy_state(np.random.RandomState(derive_seed(seed, NAME)).get_state()))
 
 
 def _genes(x: Sequence[float], low: np.ndarray, high: np.ndarray) -> list[float]:
@@ -128,15 +128,14 @@ def generate(state: dict, space: GeneSpace, population: int) -> tuple[dict, list
     # DEAP's generate draws from numpy's legacy global generator: the run's stream is swapped in
     # for the draw and the caller's put back (hence the legacy calls)
     outside = np.random.get_state()  # noqa: NPY002
-    np.random.set_state(numpy_generator(state["numpy_random"]).get_state())  # noqa: NPY002
+    np.random.set_state(_legacy(state["numpy_random"]))  # noqa: NPY002
     try:
         samples = [[float(v) for v in x] for x in strategy.generate(list)]
-        rng = np.random.RandomState()
-        rng.set_state(np.random.get_state())  # noqa: NPY002
+        after = np.random.get_state()  # noqa: NPY002
     finally:
         np.random.set_state(outside)  # noqa: NPY002
     low, high = np.array(space.low), np.array(space.high)
-    drawn = {**state, "numpy_random": _numpy_state(rng)}
+    drawn = {**state, "numpy_random": _numpy_state(after)}
     return drawn, samples, [creator.Gait(_genes(x, low, high)) for x in samples]
 
 
@@ -159,7 +158,7 @@ def update(drawn: dict, samples: list[list[float]], evaluated: Sequence) -> dict
             strategy.update(scored)
         except (np.linalg.LinAlgError, ArithmeticError):
             return drawn
-    data = _data(strategy, numpy_generator(drawn["numpy_random"]))
+    data = _data(strategy, drawn["numpy_random"])
     return drawn if inconsistencies(data) else data
 
 
